@@ -738,7 +738,9 @@ class HalfCarRun:
     ``s_m`` (n,) distance of the leading wheelset, ``t_s`` (n,) time, ``states`` (n, 30) in
     :data:`STATE_NAMES` order (``track`` frame, absolute), ``speed_m_s`` (n,). ``stop_reason`` is
     one of :data:`STOP_REASONS`; ``stop_s_m``, ``stop_t_s`` where it stopped; ``steps`` accepted
-    integrator steps and ``evaluations`` right-hand-side calls.
+    integrator steps and ``evaluations`` right-hand-side calls. ``loads`` (n, 2, 2, 3), when the
+    integrator provides them, are the (Y, Q, N) of :func:`wheel_loads` at each row (the compiled
+    run gives those of the step ending just after the row); None otherwise.
     """
 
     s_m: Array
@@ -751,6 +753,7 @@ class HalfCarRun:
     message: str
     steps: int
     evaluations: int
+    loads: Array | None = None
 
     @property
     def completed(self) -> bool:

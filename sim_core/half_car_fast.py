@@ -91,9 +91,14 @@ def _integrate(
     nz_val: Array, Q0: Array, tabs: Array, u0: float, inv_step: float,
     par: Array, trk: Array, v0: float, acc: float, t_end: float, s_spacing: float, out: Array,
     rtol: float, atol: Array, h_max: float, max_steps: int, ca: Array, cc: Array, ce: Array,
-    cp: Array, rails: Array, rail_s0: float, rail_inv_ds: float,
+    cp: Array, rails: Array, rail_s0: float, rail_inv_ds: float, loads: Array, eval_rows: int,
 ) -> tuple[int, int, float, float, int, int]:  # fmt: skip
     """Integrate from x0 over [0, t_end]; rows of ``out`` at s = k s_spacing; see the module doc.
+
+    With ``eval_rows`` > 0 nothing is integrated: the right-hand side is evaluated at the first
+    ``eval_rows`` rows of ``out`` (states at s = k s_spacing) and ``loads`` (n_out, 2, 2, 3)
+    receives (Y, Q, N) of every wheel there (those of :func:`sim_core.half_car.wheel_loads`); the
+    same function does both so that the right-hand side exists once and numba's cache works.
 
     par = [r0, I_spin, G, μ, law, wheelbase, climb_left, climb_right, nadal_limit, nadal_window,
     lift_window]
@@ -120,7 +125,7 @@ def _integrate(
     xs = np.zeros(n_state)
     x_new = np.zeros(n_state)
     qv = np.zeros(ndof)
-    diag = np.zeros((2, 2, 4))  # per wheelset and wheel: u, approach, Y, Q at the FSAL stage
+    diag = np.zeros((2, 2, 5))  # per wheelset and wheel: u, approach, Y, Q, N at the FSAL stage
     row = np.zeros(14)
     n_out = out.shape[0]
     written = 0
@@ -134,18 +139,28 @@ def _integrate(
     lift_start = -1.0
     err_old = 1e-4
     # first output row: the initial state
-    if n_out > 0:
+    if n_out > 0 and eval_rows == 0:
         for j in range(n_state):
             out[0, j] = x[j]
         written = 1
-    while t < t_end * (1.0 - 1e-14):
-        if steps >= max_steps:
+    evaluating = eval_rows > 0
+    while (evaluating and written < eval_rows) or (not evaluating and t < t_end * (1 - 1e-14)):
+        if evaluating:  # the state of row `written`, at its instant, with a zero step
+            s_k = written * s_spacing
+            if acc == 0.0:
+                t = s_k / v0
+            else:
+                t = (-v0 + math.sqrt(max(v0 * v0 + 2.0 * acc * s_k, 0.0))) / acc
+            for j in range(n_state):
+                x[j] = out[written, j]
+            h = 0.0
+        elif steps >= max_steps:
             reason = 5
             break
-        if t + h > t_end:
+        elif t + h > t_end:
             h = t_end - t
         for stage in range(7):
-            if stage == 0 and have_k0:
+            if (stage == 0 and have_k0) or (evaluating and stage < 6):
                 continue
             ts = t + cc[stage] * h
             for j in range(n_state):
@@ -226,6 +241,7 @@ def _integrate(
                     approach = row[4] - (z - row[3] + sg * phi * arm) * cosd
                     fy_w = 0.0
                     fz_w = 0.0
+                    nrm = 0.0
                     if approach > 0.0:
                         n0 = row[5]
                         ratio_n = approach / row[6]
@@ -302,6 +318,7 @@ def _integrate(
                         diag[i, side, 1] = approach
                         diag[i, side, 2] = -sg * fy_w
                         diag[i, side, 3] = fz_w
+                        diag[i, side, 4] = nrm
                 gyro = i_spin * omega
                 qv[b4] += tot_y
                 qv[b4 + 1] += tot_z
@@ -312,6 +329,13 @@ def _integrate(
                 k[stage, j] = xs[ndof + j]
                 k[stage, ndof + j] = qv[j] / mass[j]
             # ---------------- end of the right-hand side ----------------
+        if evaluating:
+            for i in range(2):
+                for side in range(2):
+                    for c in range(3):
+                        loads[written, i, side, c] = diag[i, side, 2 + c]
+            written += 1
+            continue
         # error estimate and step control
         err = 0.0
         finite = True
@@ -485,20 +509,25 @@ def simulate_fast(
     c = model.contact
     n_out = math.floor(distance_m / spacing_m + 1e-9) + 1
     out = np.zeros((n_out, N_STATE))
+    loads = np.zeros((n_out, 2, 2, 3))
     stacked = np.hstack([model.stiffness, model.damping])
     nz_row, nz_col = np.nonzero(stacked)
-    written, reason, t_stop, s_stop, steps, nfev = _integrate(
+    arguments = (
         x, model.mass, nz_row.astype(np.int64), nz_col.astype(np.int64),
         stacked[nz_row, nz_col].copy(), model.static_load,
         np.stack([c.left, c.right]), c.u0_m, 1.0 / c.step_m, par, trk, float(speed_m_s),
         float(accel_m_s2), duration, float(spacing_m), out, float(rtol), atol_vector,
         float(max_step_s), int(max_steps), _A, _C, _E, _P, rails, rail_s0,
-        1.0 / track_spacing_m,
+        1.0 / track_spacing_m, loads,
     )  # fmt: skip
+    written, reason, t_stop, s_stop, steps, nfev = _integrate(*arguments, 0)
     states = out[:written]
     good = int(np.argmin(np.all(np.isfinite(states), axis=1))) if written else 0
     if written and not np.all(np.isfinite(states)):
         states = states[:good]
+    if states.shape[0]:
+        _integrate(*arguments, states.shape[0])  # wheel loads at the rows
+    loads = loads[: states.shape[0]]
     s_m = np.arange(states.shape[0], dtype=np.float64) * spacing_m
     if accel_m_s2 == 0.0:
         t_s = np.asarray(s_m / speed_m_s, dtype=np.float64)
@@ -519,7 +548,7 @@ def simulate_fast(
         s_m=s_m, t_s=t_s, states=states,
         speed_m_s=np.asarray(speed_m_s + accel_m_s2 * t_s, dtype=np.float64),
         stop_reason=name, stop_s_m=float(s_stop), stop_t_s=float(t_stop), message=message,
-        steps=int(steps), evaluations=int(nfev),
+        steps=int(steps), evaluations=int(nfev), loads=loads,
     )  # fmt: skip
 
 

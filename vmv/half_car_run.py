@@ -8,6 +8,7 @@ lifts a wheel stops with the half car's diagnostic (where and why) before anythi
 """
 
 import math
+from functools import lru_cache
 
 import numpy as np
 
@@ -18,10 +19,10 @@ from sim_core.errors import SimulationError
 from sim_core.half_car import (
     STATE_NAMES,
     HalfCarModel,
+    HalfCarParams,
     contact_from_geometry,
     contact_from_rsgeo,
     static_equilibrium,
-    wheel_loads,
 )
 from sim_core.half_car_fast import simulate_fast
 from sim_core.profiles import rail_60e1, wheel_s1002
@@ -45,12 +46,23 @@ _COLUMNS = [
 
 def half_car_model(scenario: 'Scenario') -> HalfCarModel:  # type: ignore[name-defined]  # noqa: F821
     """The half car of the scenario on its contact (a RSGEO table file, or S1002 on 60E1 1:40)."""
-    params = scenario.half_car
-    if scenario.half_car_contact_table:
-        contact = contact_from_rsgeo(load_rsgeo_table(scenario.half_car_contact_table))
+    return _model(scenario.half_car, scenario.half_car_contact_table)
+
+
+@lru_cache(maxsize=8)
+def _model(params: HalfCarParams, table: str) -> HalfCarModel:
+    # cached: a study runs the same vehicle in every task of a worker process
+    if table:
+        contact = contact_from_rsgeo(load_rsgeo_table(table))
     else:
         contact = contact_from_geometry(build_contact_geometry(wheel_s1002(), rail_60e1()), params)
     return HalfCarModel.build(params, contact)
+
+
+@lru_cache(maxsize=8)
+def _critical_speed_m_s(params: HalfCarParams, table: str) -> float:
+    critical, _, _, _ = linear_critical_speed(_model(params, table), np.linspace(10.0, 250.0, 25))
+    return math.inf if critical is None else float(critical)
 
 
 def simulate_half_car(scenario: 'Scenario') -> RunRecord:  # type: ignore[name-defined]  # noqa: F821
@@ -76,9 +88,9 @@ def simulate_half_car(scenario: 'Scenario') -> RunRecord:  # type: ignore[name-d
     stamps_ns = np.arange(n, dtype=np.int64) * run.period_ns
     s_m = np.asarray(run.speed_m_s * stamps_ns * 1e-9, dtype=np.float64)
     rails = track.sample(s_m)
-    loads = wheel_loads(model, track, result)[:n, 0]  # leading wheelset: (n, wheel, [Y, Q, N])
+    assert result.loads is not None  # the compiled run evaluates them at every row
+    loads = result.loads[:n, 0]  # leading wheelset: (n, wheel, [Y, Q, N])
     y_force, q_force, n_force = loads[..., 0], loads[..., 1], loads[..., 2]
-    critical, _, _, _ = linear_critical_speed(model, np.linspace(10.0, 250.0, 25))
     health = VehicleHealth(
         flange_gap_m=run.flange_clearance_m
         + 0.5 * rails.gauge_m
@@ -89,7 +101,7 @@ def simulate_half_car(scenario: 'Scenario') -> RunRecord:  # type: ignore[name-d
             axis=1,
         ),
         contact_force_ratio=q_force.sum(axis=1) / q_force[0].sum(),
-        critical_speed_m_s=math.inf if critical is None else float(critical),
+        critical_speed_m_s=_critical_speed_m_s(scenario.half_car, scenario.half_car_contact_table),
     )
     measured, vertical_measured = scenario.sensor.measure(states, vertical_states)
     return RunRecord(

@@ -1,11 +1,16 @@
 """The pipeline in-process, without DDS: simulate, estimate, record and report one run.
 
 It calls the same core functions in the same order as the three nodes do, and writes the same
-run folder, so every tool reads both kinds of run.
+run folder, so every tool reads both kinds of run. Without a bag (``bag=False``, what a study's
+tasks use: their bags would be deleted unread) the same messages are gathered in memory into the
+:class:`~bags.RunBag` the report is computed from, so the report is the same, minus the disk.
 """
 
+import math
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from bags import (
     CLOCK,
@@ -16,12 +21,16 @@ from bags import (
     STATE,
     TRUTH,
     BagRecorder,
+    Joints,
+    JointSeries,
+    RunBag,
     clock_cdr,
     diagnostics_cdr,
     joints_cdr,
     odometry_cdr,
     read_run_bag,
 )
+from sim_core import RunRecord
 from vmv.estimators import streaming_estimator
 from vmv.messages import (
     estimate_record,
@@ -34,7 +43,7 @@ from vmv.report import count_losses, write_report
 from vmv.run_folder import bag_path, prepare_run_folder
 from vmv.scenario import Scenario, scenario_to_yaml
 
-__all__ = ['diagnostics_every', 'run_offline']
+__all__ = ['diagnostics_every', 'live_estimates', 'memory_run_bag', 'run_offline']
 
 
 def diagnostics_every(scenario: Scenario) -> int:
@@ -43,11 +52,82 @@ def diagnostics_every(scenario: Scenario) -> int:
 
 
 def run_offline(
-    scenario: Scenario, output_dir: Path, plots: bool = True
+    scenario: Scenario, output_dir: Path, plots: bool = True, bag: bool = True
 ) -> tuple[Path, dict[str, Any]]:
-    """Run the scenario in-process; return the run folder and its report (figures optional)."""
+    """Run the scenario in-process; return the run folder and its report (figures optional).
+
+    With ``bag=False`` the folder holds scenario.yaml and the report only.
+    """
     folder = prepare_run_folder(output_dir, scenario)
     record = scenario.simulate()
+    if bag:
+        run_bag = _recorded_run(scenario, record, folder)
+    else:
+        run_bag = memory_run_bag(scenario, record, live_estimates(scenario, record))
+    report = write_report(
+        folder, run_bag, scenario, count_losses(run_bag.stamps_ns, scenario), plots=plots
+    )
+    return folder, report
+
+
+def live_estimates(scenario: Scenario, record: RunRecord) -> list[Joints]:
+    """The track/estimate messages of the live estimator over the whole record."""
+    estimator = streaming_estimator(scenario)
+    out: list[Joints] = []
+    for k in range(record.params.samples):
+        measurement, odometry, _, _ = step_records(record, k)
+        pushed = estimator.push(measurement.stamp_ns, odometry.s_m, *measurement.positions)
+        out.extend(estimate_record(e) for e in pushed)
+    out.extend(estimate_record(e) for e in estimator.flush())
+    return out
+
+
+def _series(records: list[Joints]) -> JointSeries:
+    # as bags.reader decodes them: missing velocities are NaN
+    width = len(records[0].names)
+    missing = (math.nan,) * width
+    return JointSeries(
+        stamps_ns=np.array([r.stamp_ns for r in records], dtype=np.int64),
+        names=records[0].names,
+        positions=np.array([r.positions for r in records], dtype=np.float64).reshape(-1, width),
+        velocities=np.array(
+            [r.velocities if len(r.velocities) == width else missing for r in records],
+            dtype=np.float64,
+        ).reshape(-1, width),
+    )
+
+
+def memory_run_bag(scenario: Scenario, record: RunRecord, estimates: list[Joints]) -> RunBag:
+    """The RunBag a recorded run would read back (without the diagnostics), from memory."""
+    steps = [step_records(record, k) for k in range(record.params.samples)]
+    stamps = [int(stamp) for stamp in record.stamps_ns]
+    joints = {
+        MEASUREMENT.name: _series([step[0] for step in steps]),
+        STATE.name: _series([step[2] for step in steps]),
+        TRUTH.name: _series([step[3] for step in steps]),
+    }
+    if estimates:
+        joints[ESTIMATE.name] = _series(estimates)
+    return RunBag(
+        stamps_ns={
+            **{topic.name: stamps for topic in (CLOCK, MEASUREMENT, ODOMETRY, STATE, TRUTH)},
+            ESTIMATE.name: [e.stamp_ns for e in estimates],
+        },
+        joints=joints,
+        odometry_stamps_ns=np.asarray(record.stamps_ns, dtype=np.int64),
+        odometry_s_m=np.array([step[1].s_m for step in steps], dtype=np.float64),
+        odometry_speed_m_s=np.array([step[1].speed_m_s for step in steps], dtype=np.float64),
+        diagnostics=[],
+        custom_data={'vmv/scenario': scenario_to_yaml(scenario)},
+        message_counts={
+            **{topic.name: len(stamps) for topic in (CLOCK, MEASUREMENT, ODOMETRY, STATE, TRUTH)},
+            ESTIMATE.name: len(estimates),
+        },
+    )
+
+
+def _recorded_run(scenario: Scenario, record: RunRecord, folder: Path) -> RunBag:
+    """Record the run into the folder's bag (as the nodes publish it) and read it back."""
     estimator = streaming_estimator(scenario)
     every = diagnostics_every(scenario)
     recorder = BagRecorder(
@@ -91,8 +171,4 @@ def run_offline(
         )
     finally:
         recorder.close()
-    bag = read_run_bag(bag_path(folder))
-    report = write_report(
-        folder, bag, scenario, count_losses(bag.stamps_ns, scenario), plots=plots
-    )
-    return folder, report
+    return read_run_bag(bag_path(folder))

@@ -15,6 +15,7 @@ from sim_core.half_car import (
     contact_from_rsgeo,
     simulate_reference,
     static_equilibrium,
+    wheel_loads,
 )
 from sim_core.half_car_fast import simulate_fast
 from sim_core.profiles import rail_60e1, wheel_s1002
@@ -170,3 +171,22 @@ def test_sustained_flange_force_stops_with_derailment() -> None:
     )  # fmt: skip
     # Y/Q peaks near 0.3 here: Nadal's own limit (≈ 1.85) is far
     assert default.stop_reason != 'derailment'
+
+
+def test_wheel_loads_of_the_compiled_run_match_the_reference_evaluation(
+    model: HalfCarModel, x0: np.ndarray
+) -> None:
+    # the kernel evaluates its own right-hand side at the output rows
+    track = SinusoidalTrack(
+        alignment_wavelength_m=10.0, alignment_amplitude_m=0.004, run_in_m=10.0
+    )
+    run = simulate_fast(model, track, speed_m_s=30.0, distance_m=120.0, x0=x0, spacing_m=0.25)
+    assert run.completed
+    assert run.loads is not None
+    assert run.loads.shape == (run.s_m.size, 2, 2, 3)
+    exact = wheel_loads(model, track, run)
+    static = model.params.static_wheel_load_n
+    lateral = np.abs(exact[..., 0]).max()
+    assert lateral > 0.05 * static  # the wheels are loaded laterally: the check is not trivial
+    # the same right-hand side at the same states: equal to rounding
+    np.testing.assert_allclose(run.loads, exact, rtol=1e-9, atol=1e-6 * static)

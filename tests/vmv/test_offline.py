@@ -4,13 +4,14 @@ import json
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from mcap.reader import make_reader
 
 from bags import TOPICS, read_run_bag
 from vmv import load_scenario, scenario_from_flat
 from vmv.cli import main
-from vmv.offline import run_offline
+from vmv.offline import live_estimates, memory_run_bag, run_offline
 
 REPO = Path(__file__).resolve().parents[2]
 BAND_KEYS = {'rms_error_m', 'nrmse', 'correlation', 'gain', 'phase_rad', 'coherence', 'verdict'}
@@ -144,3 +145,23 @@ def test_compare_and_estimate_recompute_a_recorded_run(
     assert main(['estimate', str(folder / 'bag'), '--method', 'wiener', '--json']) == 0
     entry = json.loads(capsys.readouterr().out)
     assert entry['alignment']['bands'] == report['estimators']['wiener']['alignment']['bands']
+
+
+def test_a_run_without_a_bag_reports_the_same(
+    offline_run: tuple[Path, dict[str, Any]], tmp_path: Path
+) -> None:
+    folder, report = offline_run
+    scenario = load_scenario(folder / 'scenario.yaml')
+    memory_folder, memory_report = run_offline(scenario, tmp_path, plots=False, bag=False)
+    assert not (memory_folder / 'bag').exists()
+    assert memory_report == json.loads((memory_folder / 'report.json').read_text())
+    # the same messages as the recorded bag, so the same report to the last digit
+    recorded = read_run_bag(folder / 'bag')
+    scenario_record = scenario.simulate()
+    memory = memory_run_bag(scenario, scenario_record, live_estimates(scenario, scenario_record))
+    for topic, series in recorded.joints.items():
+        assert series.names == memory.joints[topic].names
+        np.testing.assert_array_equal(series.stamps_ns, memory.joints[topic].stamps_ns)
+        np.testing.assert_array_equal(series.positions, memory.joints[topic].positions)
+        np.testing.assert_array_equal(series.velocities, memory.joints[topic].velocities)
+    assert memory_report == report
