@@ -3,6 +3,7 @@
 from sim_core.corrugation import SinusoidalCorrugation, elastic_wheel_response, wheel_centre_path
 from sim_core.errors import ParameterError, SimulationError
 from sim_core.linear_wheelset import STATE_NAMES, LinearWheelset
+from sim_core.response import ResponseClass, classify_response, zero_one_test
 from sim_core.rim import RimParameters
 from sim_core.rim_errors import RimError
 from sim_core.rim_moving_load import MovingLoad, solution_region, steady_state_response
@@ -20,6 +21,7 @@ __all__ = [
     'MovingLoad',
     'ParameterError',
     'RailGeometry',
+    'ResponseClass',
     'RimError',
     'RimParameters',
     'RunParams',
@@ -29,6 +31,7 @@ __all__ = [
     'SinusoidalTrack',
     'VehicleHealth',
     'VerticalWheelset',
+    'classify_response',
     'critical_phase_velocity_m_s',
     'dispersion',
     'elastic_wheel_response',
@@ -38,4 +41,5 @@ __all__ = [
     'solution_region',
     'steady_state_response',
     'wheel_centre_path',
+    'zero_one_test',
 ]
