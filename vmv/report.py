@@ -2,6 +2,7 @@
 
 import json
 import math
+from dataclasses import fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -81,6 +82,24 @@ def _whole_cycles(s_m: NDArray[np.float64], wavelength_m: float | None) -> NDArr
     return keep
 
 
+#: Record the recomputed estimators see before the evaluated part: their start-up (filter
+#: convergence, FIR and padding edges) is over within it, so a long transient costs no estimation.
+_ESTIMATOR_MARGIN_M = 150.0
+
+
+def _padded(result: BatchEstimate, first: int) -> BatchEstimate:
+    """``result`` of the record from sample ``first`` on, with NaN before it."""
+    if first == 0:
+        return result
+
+    def pad(values: Any) -> Any:
+        if not isinstance(values, np.ndarray):
+            return values
+        return np.concatenate([np.full(first, np.nan), values])
+
+    return replace(result, **{f.name: pad(getattr(result, f.name)) for f in fields(result)})
+
+
 def _forcing(scenario: Scenario) -> tuple[str, float, float] | None:
     if scenario.track_model != 'sinusoidal':
         return None
@@ -126,11 +145,15 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
     grid = np.arange(run.samples, dtype=np.int64) * run.period_ns
     spacing = run.speed_m_s * run.period_ns * 1e-9
     s_m = np.asarray(run.speed_m_s * grid * 1e-9, dtype=np.float64)
-    steady = s_m >= scenario.track_input().run_in_m
+    start_m = max(scenario.track_input().run_in_m, run.speed_m_s * scenario.comparator.transient_s)
+    steady = s_m >= start_m
     if steady.sum() < 256:
         raise PipelineError(
-            f'the run has {steady.sum()} samples after the run-in; need 256 for band metrics'
+            f'the run has {steady.sum()} samples after the run-in and the transient (from '
+            f'{start_m:g} m); need 256 for band metrics'
         )
+    # the recomputed estimators see the record from a margin before the evaluation on
+    first = max(0, int(np.argmax(steady)) - round(_ESTIMATOR_MARGIN_M / spacing))
     alignment = _on_grid(bag, TRUTH.name, 'alignment', grid)[steady]
     gauge = _on_grid(bag, TRUTH.name, 'gauge', grid)[steady]
     lateral = _on_grid(bag, MEASUREMENT.name, 'wheelset_1/lateral', grid)
@@ -164,7 +187,10 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
         if method == live:
             result, source = published, ESTIMATE.name
         else:
-            result = batch_estimate(scenario, method, lateral, yaw, vertical)
+            result = _padded(
+                batch_estimate(scenario, method, lateral[first:], yaw[first:], vertical[first:]),
+                first,
+            )
             source = f'recomputed from {MEASUREMENT.name}'
         alignment_estimate, level_estimate = result.alignment_m[steady], result.level_m[steady]
         entry: dict[str, Any] = {

@@ -91,10 +91,16 @@ class VerticalSection:
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class ComparatorParams:
-    """Where the comparator writes the run folder and how long it waits for stragglers."""
+    """Where the comparator writes the run folder, how long it waits, what it evaluates.
+
+    The metrics, verdicts and the response classification use the record from the end of the
+    track's run-in or of ``transient_s`` of simulated time, whichever is later (seed 002 lets
+    100 s of transient pass at 60 m/s before it looks at the motion).
+    """
 
     output_dir: str = 'runs'
     idle_timeout_s: float = 10.0
+    transient_s: float = 0.0
 
     def __post_init__(self) -> None:
         if not self.output_dir:
@@ -103,6 +109,8 @@ class ComparatorParams:
             raise ScenarioError(
                 f'comparator.idle_timeout_s must be > 0, got {self.idle_timeout_s!r}'
             )
+        if not (math.isfinite(self.transient_s) and self.transient_s >= 0):
+            raise ScenarioError(f'comparator.transient_s must be >= 0, got {self.transient_s!r}')
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -166,6 +174,8 @@ _DESCRIPTIONS = {
     'comparator.output_dir': 'folder that receives the run folder <scenario>/',
     'comparator.idle_timeout_s': 'wall time without messages after which the comparator '
     'finalises the run with whatever is missing counted as dropped [s]',
+    'comparator.transient_s': 'simulated time left out of the evaluation (transient) [s]; the '
+    'evaluation also starts after the track run-in',
 }
 
 
@@ -194,6 +204,7 @@ _RANGES: dict[str, tuple[float, float]] = {
     'pipeline.min_subscribers': (0, 100),
     'pipeline.estimators': (0, 100),
     'comparator.idle_timeout_s': (0.0, 3600.0),
+    'comparator.transient_s': (0.0, 1e5),
 }
 
 

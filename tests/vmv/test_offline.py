@@ -11,6 +11,7 @@ from mcap.reader import make_reader
 from bags import TOPICS, read_run_bag
 from vmv import load_scenario, scenario_from_flat
 from vmv.cli import main
+from vmv.errors import PipelineError
 from vmv.offline import live_estimates, memory_run_bag, run_offline
 
 REPO = Path(__file__).resolve().parents[2]
@@ -165,3 +166,20 @@ def test_a_run_without_a_bag_reports_the_same(
         np.testing.assert_array_equal(series.positions, memory.joints[topic].positions)
         np.testing.assert_array_equal(series.velocities, memory.joints[topic].velocities)
     assert memory_report == report
+
+
+def test_the_transient_is_left_out_of_the_evaluation(
+    offline_run: tuple[Path, dict[str, Any]], tmp_path: Path
+) -> None:
+    folder, report = offline_run
+    flat = {'scenario': 'transient', 'run.distance_m': 600.0, 'comparator.transient_s': 10.0}
+    for name in ('track.alignment_wavelength_m', 'track.gauge_amplitude_m'):
+        flat[name] = load_scenario(folder / 'scenario.yaml').flat()[name]
+    _, late = run_offline(scenario_from_flat(flat), tmp_path, plots=False, bag=False)
+    assert late['evaluated_from_m'] == pytest.approx(300.0, abs=0.25)  # the next sample
+    assert report['evaluated_from_m'] == pytest.approx(40.0, abs=0.25)  # the run-in
+    # the linear wheelset is in its steady state after the run-in: the same gain either way
+    assert late['response']['gain'] == pytest.approx(report['response']['gain'], rel=1e-3)
+    flat['comparator.transient_s'] = 19.0  # leaves 30 m, too short to evaluate
+    with pytest.raises(PipelineError, match='after the run-in and the transient'):
+        run_offline(scenario_from_flat(flat), tmp_path, plots=False, bag=False)
