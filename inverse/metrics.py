@@ -23,7 +23,6 @@ __all__ = [
     'band_metrics',
     'band_pass',
     'band_table',
-    'classify_response',
     'section_std',
     'sinusoid_amplitude',
 ]
@@ -217,36 +216,3 @@ def sinusoid_amplitude(
     basis = np.column_stack([np.ones(ks.size), np.cos(ks), np.sin(ks)])
     coef, *_ = np.linalg.lstsq(basis, signal[use], rcond=None)
     return complex(coef[1], -coef[2])
-
-
-def classify_response(
-    response: NDArray[np.float64],
-    spacing_m: float,
-    forcing_wavelength_m: float,
-    max_order: int = 4,
-) -> tuple[str | None, bool]:
-    """Period ratio 'q:1' of a forced response to its forcing, and whether it looks chaotic.
-
-    A response that repeats after q forcing periods has its power on the wavenumbers
-    j k_f/q (k_f = 1/λ_f). The smallest q ≤ ``max_order`` for which at least 90 % of the
-    periodogram's power (Hann window, linear trend removed) lies within 2.5 bins of those lines
-    gives the ratio 'q:1'. Otherwise the ratio is None, and the response is flagged chaotic when
-    its 8 strongest bins hold less than half of the power (broadband rather than quasi-periodic).
-    """
-    x = detrend(np.asarray(response, dtype=np.float64), type='linear')
-    if x.size < 64:
-        raise MetricsError(f'need at least 64 samples to classify a response, got {x.size}')
-    power = np.abs(np.fft.rfft(x * np.hanning(x.size))) ** 2
-    power[0] = 0.0
-    total = float(power.sum())
-    if total == 0.0:
-        return None, False
-    k = np.fft.rfftfreq(x.size, d=spacing_m)
-    tolerance = 2.5 * (k[1] - k[0])
-    for q in range(1, max_order + 1):
-        base = 1.0 / (forcing_wavelength_m * q)
-        distance = np.abs((k + 0.5 * base) % base - 0.5 * base)
-        if power[(distance <= tolerance) & (k > 0)].sum() >= 0.9 * total:
-            return f'{q}:1', False
-    strongest = float(np.sort(power)[::-1][:8].sum())
-    return None, strongest < 0.5 * total

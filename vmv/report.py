@@ -15,10 +15,10 @@ from inverse.metrics import (
     VerdictRule,
     band_pass,
     band_table,
-    classify_response,
     section_std,
     sinusoid_amplitude,
 )
+from sim_core.response import classify_response
 from vmv.errors import PipelineError
 from vmv.estimators import METHOD_NAMES, BatchEstimate, batch_estimate, nis_health
 from vmv.scenario import Scenario
@@ -98,6 +98,59 @@ def _padded(result: BatchEstimate, first: int) -> BatchEstimate:
         return np.concatenate([np.full(first, np.nan), values])
 
     return replace(result, **{f.name: pad(getattr(result, f.name)) for f in fields(result)})
+
+
+def _response(
+    forcing: tuple[str, float, float] | None,
+    wheelset: NDArray[np.float64],
+    alignment: NDArray[np.float64],
+    left: NDArray[np.float64],
+    spacing_m: float,
+) -> dict[str, Any]:
+    """The leading wheelset's response to a sinusoidal forcing (sim_core.response), after the
+    transient: relative to the centreline for an alignment, to the left rail for a gauge forcing
+    (seed 002's convention); null fields without a sinusoidal forcing or with too short a record.
+    """
+    empty: dict[str, Any] = {
+        'period_ratio': None,
+        'gain': None,
+        'phase_rad': None,
+        'chaotic': False,
+        'kind': None,
+    }
+    if forcing is None:
+        return empty
+    kind, wavelength, _ = forcing
+    cycles = math.floor((wheelset.size - 1) * spacing_m / wavelength)
+    description = {'forcing': kind, 'wavelength_m': wavelength, 'cycles': cycles}
+    if cycles < 2:
+        return empty | description | {'note': 'fewer than 2 forcing cycles after the transient'}
+    result = classify_response(
+        wheelset,
+        alignment if kind == 'alignment' else left,
+        spacing_m=spacing_m,
+        forcing_wavelength_m=wavelength,
+        rng=np.random.default_rng(0),
+        reference=alignment,
+        max_periods=min(_MAX_PERIODS, cycles // 2),
+    )
+    return description | {
+        'kind': result.kind,
+        'period_ratio': result.period_ratio,
+        'forcing_periods': result.forcing_periods,
+        'oscillations': result.oscillations,
+        'gain': result.gain,
+        'phase_rad': result.phase_rad,
+        'amplitude_m': result.amplitude_m,
+        'offset_m': result.offset_m,
+        'chaos_k': None if math.isnan(result.chaos_k) else result.chaos_k,
+        'chaotic': result.chaotic,
+        'periodicity_error': result.periodicity_error,
+    }
+
+
+#: Longest repetition of the motion looked for, in forcing periods (seed 002 reports up to 8:3).
+_MAX_PERIODS = 12
 
 
 def _forcing(scenario: Scenario) -> tuple[str, float, float] | None:
@@ -244,29 +297,13 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
                     'phase_rad': math.atan2(ratio.imag, ratio.real),
                 }
         estimators[method] = entry
-    response: dict[str, Any] = {
-        'period_ratio': None,
-        'gain': None,
-        'phase_rad': None,
-        'chaotic': False,
-    }
-    if forcing:
-        wheelset = _on_grid(bag, STATE.name, 'wheelset_1/lateral', grid)[steady]
-        kind, wavelength, _ = forcing
-        excitation = alignment if kind == 'alignment' else gauge
-        ratio = sinusoid_amplitude(wheelset, s_m[steady], wavelength) / sinusoid_amplitude(
-            excitation, s_m[steady], wavelength
-        )
-        period_ratio, chaotic = classify_response(wheelset, spacing, wavelength)
-        response = {
-            'offset_m': float(np.mean(wheelset - alignment)),
-            'forcing': kind,
-            'wavelength_m': wavelength,
-            'period_ratio': period_ratio,
-            'gain': abs(ratio),
-            'phase_rad': math.atan2(ratio.imag, ratio.real),
-            'chaotic': chaotic,
-        }
+    response = _response(
+        forcing,
+        _on_grid(bag, STATE.name, 'wheelset_1/lateral', grid)[steady],
+        alignment,
+        _on_grid(bag, TRUTH.name, 'left', grid)[steady],
+        spacing,
+    )
     return {
         'scenario': scenario.name,
         'speed_m_s': run.speed_m_s,
@@ -312,11 +349,15 @@ def report_markdown(report: dict[str, Any], plots: list[str]) -> str:
         '',
     ]
     response = report['response']
-    if response.get('forcing'):
+    if response.get('kind') is not None:
+        ratio = response['period_ratio'] or response['kind']
+        chaos = '' if response['chaos_k'] is None else f', 0-1 test K {response["chaos_k"]:.2f}'
         lines += [
             f'Wheelset response to the {response["forcing"]} forcing at {response["wavelength_m"]:g} '
-            f'm: period ratio {response["period_ratio"]}, gain {response["gain"]:.3f}, phase '
-            f'{math.degrees(response["phase_rad"]):.1f} deg, chaotic: {response["chaotic"]}.',
+            f'm ({response["cycles"]} cycles after the transient): {ratio}, gain '
+            f'{response["gain"]:.3f}, phase {math.degrees(response["phase_rad"]):.1f} deg, '
+            f'amplitude {response["amplitude_m"] * 1e3:.3f} mm, offset '
+            f'{response["offset_m"] * 1e3:.3f} mm{chaos}.',
             '',
         ]
     for method, entry in report['estimators'].items():

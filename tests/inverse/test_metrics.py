@@ -11,7 +11,6 @@ from inverse.metrics import (
     VerdictRule,
     band_metrics,
     band_pass,
-    classify_response,
     section_std,
     sinusoid_amplitude,
 )
@@ -70,20 +69,6 @@ def test_sinusoid_amplitude_recovers_amplitude_and_phase() -> None:
     X = sinusoid_amplitude(x, S, 12.0)
     assert abs(X) == pytest.approx(0.003, rel=1e-9)
     assert np.angle(X) == pytest.approx(0.4, abs=1e-9)
-
-
-@pytest.mark.parametrize(('period_factor', 'expected'), [(1, '1:1'), (2, '2:1'), (3, '3:1')])
-def test_period_ratio_of_periodic_responses(period_factor: int, expected: str) -> None:
-    forcing = 10.0
-    response = np.sin(2 * math.pi * S / (forcing * period_factor)) + 0.3 * np.sin(
-        2 * math.pi * S / forcing
-    )
-    assert classify_response(response, SPACING, forcing) == (expected, False)
-
-
-def test_broadband_response_is_flagged_chaotic() -> None:
-    response = np.random.default_rng(2).standard_normal(S.size)
-    assert classify_response(response, SPACING, 10.0) == (None, True)
 
 
 def test_metrics_refuse_mismatched_or_short_input() -> None:
