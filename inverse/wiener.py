@@ -1,10 +1,15 @@
-"""Regularised linear inverse: multi-channel Wiener deconvolution with the linear wheelset model.
+"""Regularised linear inverse: multi-channel Wiener deconvolution with a linear vehicle model.
 
-At the run's speed v the linear wheelset (``sim_core.linear_wheelset``) maps the track alignment
-a(s) to its lateral displacement and yaw through the transfer functions of wavenumber Ω [rad/m]
-(distance domain, ω = vΩ)
+At the run's speed v the vehicle maps the track alignment a(s) to the measured wheelset's lateral
+displacement and yaw through the transfer functions of wavenumber Ω [rad/m] (distance domain,
+ω = vΩ). For the linear wheelset (``sim_core.linear_wheelset``)
 
-    H(Ω) = [H_y, H_ψ] = rows 0, 1 of (iωI - A)⁻¹ B.
+    H(Ω) = [H_y, H_ψ] = rows 0, 1 of (iωI - A)⁻¹ B;
+
+any other linear model is given as a :class:`LinearVehicleModel`, an object whose
+``alignment_response(v, Ω)`` returns [H_y, H_ψ] — for the half car of seed 002
+:class:`sim_core.half_car_linear.HalfCarResponse`, the half car linearised at its static
+equilibrium with the trailing wheelset's delayed input (sim_core/half_car_linear.py).
 
 With independent white sensor noise of variance σ_c² on channel c and the alignment a stationary
 process whose (per-sample normalised) periodogram density is P_a(Ω), the linear minimum-variance
@@ -36,7 +41,7 @@ the ends of the record, where the estimate is less reliable over about one pad l
 
 import math
 from dataclasses import dataclass
-from typing import Literal
+from typing import Literal, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -51,10 +56,12 @@ from sim_core.sensor import AxleSensor
 __all__ = [
     'NOISE_FLOOR_M',
     'NOISE_FLOOR_RAD',
+    'LinearVehicleModel',
     'WienerParams',
     'WienerResult',
     'deconvolve',
     'transfer_functions',
+    'vehicle_response',
     'wiener_batch',
 ]
 
@@ -65,11 +72,26 @@ NOISE_FLOOR_RAD = 1e-7
 Prior = Literal['empirical', 'german']
 
 
+@runtime_checkable
+class LinearVehicleModel(Protocol):
+    """A linear vehicle model by its transfer functions from alignment to (y_w, ψ)."""
+
+    def alignment_response(
+        self, speed_m_s: float, omega_rad_m: ArrayLike
+    ) -> NDArray[np.complex128]:
+        """[H_y, H_ψ] (n_Ω, 2) at wavenumbers Ω [rad/m]; H_ψ in rad/m."""
+        ...
+
+
 @dataclass(frozen=True, slots=True, kw_only=True)
 class WienerParams:
-    """The Wiener estimator's model of the run: vehicle, speed, grid, sensor noise and prior."""
+    """The Wiener estimator's model of the run: vehicle, speed, grid, sensor noise and prior.
 
-    vehicle: LinearWheelset
+    ``vehicle`` is a :class:`~sim_core.linear_wheelset.LinearWheelset` or any
+    :class:`LinearVehicleModel`.
+    """
+
+    vehicle: LinearWheelset | LinearVehicleModel
     speed_m_s: float
     spacing_m: float
     lateral_noise_std_m: float
@@ -82,8 +104,11 @@ class WienerParams:
     stop_wavelength_m: float = 2.0
 
     def __post_init__(self) -> None:
-        if not isinstance(self.vehicle, LinearWheelset):
-            raise EstimatorError(f'vehicle must be a LinearWheelset, got {self.vehicle!r}')
+        if not isinstance(self.vehicle, (LinearWheelset, LinearVehicleModel)):
+            raise EstimatorError(
+                f'vehicle must be a LinearWheelset or have alignment_response(speed_m_s, '
+                f'omega_rad_m), got {self.vehicle!r}'
+            )
         require_positive(
             self,
             'speed_m_s',
@@ -105,7 +130,7 @@ class WienerParams:
     def from_parts(
         cls,
         *,
-        vehicle: LinearWheelset,
+        vehicle: LinearWheelset | LinearVehicleModel,
         speed_m_s: float,
         spacing_m: float,
         sensor: AxleSensor,
@@ -157,6 +182,22 @@ def transfer_functions(
     return np.asarray(X[:, :2, 0], dtype=np.complex128)
 
 
+def vehicle_response(
+    vehicle: LinearWheelset | LinearVehicleModel, speed_m_s: float, omega_rad_m: ArrayLike
+) -> NDArray[np.complex128]:
+    """[H_y, H_ψ] (n_Ω, 2) of either kind of vehicle model (:func:`transfer_functions` for the
+    linear wheelset, ``alignment_response`` otherwise)."""
+    if isinstance(vehicle, LinearWheelset):
+        return transfer_functions(vehicle, speed_m_s, omega_rad_m)
+    H = np.asarray(vehicle.alignment_response(speed_m_s, omega_rad_m), dtype=np.complex128)
+    size = np.asarray(omega_rad_m).size
+    if H.shape != (size, 2) or not np.all(np.isfinite(H)):
+        raise EstimatorError(
+            f'alignment_response must return finite values of shape ({size}, 2), got {H.shape}'
+        )
+    return H
+
+
 def _band_limit(design: LowPassDesign, omega_rad_m: NDArray[np.float64]) -> NDArray[np.float64]:
     """Zero-phase frequency response L(Ω) = h_0 + 2 Σ_n h_n cos(Ω n Δs) of the low-pass."""
     h, _ = design.kernels()
@@ -201,7 +242,7 @@ def deconvolve(params: WienerParams, lateral_m: ArrayLike, yaw_rad: ArrayLike) -
     size = next_fast_len(n + 2 * pad, real=True)
     Y = np.stack([rfft(_extend(y - trend, pad, size)), rfft(_extend(psi - psi.mean(), pad, size))])
     omega = 2.0 * math.pi * rfftfreq(size, d=ds)
-    H = transfer_functions(params.vehicle, params.speed_m_s, omega).T  # (2, n_Ω)
+    H = vehicle_response(params.vehicle, params.speed_m_s, omega).T  # (2, n_Ω)
     inv_var = np.array([params.lateral_noise_std_m**-2, params.yaw_noise_std_rad**-2])[:, None]
     information = np.sum(np.abs(H) ** 2 * inv_var, axis=0)  # Σ_c |H_c|²/σ_c²
     matched = np.sum(np.conj(H) * Y * inv_var, axis=0)  # Σ_c H_c* Y_c/σ_c²
@@ -224,7 +265,7 @@ def deconvolve(params: WienerParams, lateral_m: ArrayLike, yaw_rad: ArrayLike) -
     if size % 2 == 0:
         weights[-1] = 1.0
     variance = float(np.sum(weights * error) / size)
-    gain0 = float(transfer_functions(params.vehicle, params.speed_m_s, [0.0])[0, 0].real)
+    gain0 = float(vehicle_response(params.vehicle, params.speed_m_s, [0.0])[0, 0].real)
     return WienerResult(
         alignment_m=np.asarray(estimate + trend / gain0, dtype=np.float64),
         alignment_std_m=np.full(n, math.sqrt(variance)),

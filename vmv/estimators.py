@@ -10,32 +10,55 @@
 
 A method's batch result is what its streaming form publishes (the streaming estimator is run over
 the recorded measurement), so a report's recomputed methods compare like with like. Every method
-reports gauge as not observable (NaN). The estimator's model of the vehicle is the scenario's
-vehicle; its model of the sensor is the scenario's sensor noise.
+reports gauge as not observable (NaN). The estimator's model of the sensor is the scenario's
+sensor noise; its model of the vehicle follows ``scenario.vehicle_model``:
+
+* ``linear_wheelset``: the scenario's ``vehicle`` (conicity, b, r0 and the linear wheelset's
+  transfer functions), as always;
+* ``half_car``: the half car of the run (vmv/half_car_run.half_car_model).
+  kinematic — b and r0 of the centred contact, γ the equivalent conicity of the contact table at
+  the amplitude estimated from the data (inverse/kinematic.py, :class:`ConicityCurve`);
+  wiener — the transfer functions of the half car linearised at the run's speed, including the
+  trailing wheelset's delayed input (sim_core/half_car_linear.py);
+  kalman, kalman_rts — the filter's model is a single linear wheelset, so it gets the one closest
+  to the half car's leading wheelset (:func:`sim_core.half_car_linear.equivalent_linear_wheelset`:
+  the half car's wheelset mass and yaw inertia, its primary suspension with the frame held
+  straight, the table's Hertz and Kalker values at the static load, and the conicity at
+  :data:`KALMAN_AMPLITUDE_M`): consistent, but reduced — the frame, the trailing wheelset,
+  gravitational stiffness and spin creep are missing.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from functools import lru_cache
+from types import SimpleNamespace
 from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
-from inverse import EstimatorError, KinematicEstimator, estimate_batch
+from inverse import EstimatorError, EstimatorParams, KinematicEstimator, estimate_batch
 from inverse.kalman import KalmanEstimator, KalmanParams, kalman_smooth, nis_consistency
-from inverse.wiener import WienerParams, wiener_batch
+from inverse.kinematic import ConicityCurve
+from inverse.wiener import LinearVehicleModel, WienerParams, wiener_batch
+from sim_core.linear_wheelset import LinearWheelset
 
 __all__ = [
+    'KALMAN_AMPLITUDE_M',
     'METHOD_NAMES',
     'STREAMING',
     'BatchEstimate',
     'StreamingEstimator',
     'batch_estimate',
+    'kinematic_model',
     'nis_health',
     'streaming_estimator',
 ]
 
 METHOD_NAMES = ('raw', 'kinematic', 'wiener', 'kalman', 'kalman_rts')
 STREAMING = ('raw', 'kinematic', 'kalman')
+#: Amplitude of the wheelset relative to the rails at which the Kalman filter's equivalent linear
+#: wheelset takes the half car's conicity [m].
+KALMAN_AMPLITUDE_M = 1e-3
 
 
 class StreamingEstimator(Protocol):
@@ -61,9 +84,70 @@ class BatchEstimate:
     nis: NDArray[np.float64] | None = None
 
 
+@lru_cache(maxsize=8)
+def _half_car_models(params: Any, table: str) -> tuple[Any, ConicityCurve, LinearWheelset]:
+    """(half-car response, conicity curve, equivalent linear wheelset) of a half-car scenario."""
+    from sim_core.half_car import HalfCarModel
+    from sim_core.half_car_linear import (
+        HalfCarResponse,
+        equivalent_conicity_curve,
+        equivalent_linear_wheelset,
+    )
+    from vmv.half_car_run import half_car_model
+
+    scenario = SimpleNamespace(half_car=params, half_car_contact_table=table)
+    model: HalfCarModel = half_car_model(scenario)
+    amplitude, conicity = equivalent_conicity_curve(model.contact)
+    return (
+        HalfCarResponse(model=model),
+        ConicityCurve(amplitude_m=amplitude, conicity=conicity),
+        equivalent_linear_wheelset(model, KALMAN_AMPLITUDE_M),
+    )
+
+
+def _is_half_car(scenario: Any) -> bool:
+    return getattr(scenario, 'vehicle_model', 'linear_wheelset') == 'half_car'
+
+
+def _linear_model(scenario: Any) -> LinearWheelset | LinearVehicleModel:
+    """The Wiener estimator's vehicle: the linear wheelset or the linearised half car."""
+    if _is_half_car(scenario):
+        response: LinearVehicleModel = _half_car_models(
+            scenario.half_car, scenario.half_car_contact_table
+        )[0]
+        return response
+    vehicle: LinearWheelset = scenario.vehicle
+    return vehicle
+
+
+def _kalman_vehicle(scenario: Any) -> LinearWheelset:
+    if _is_half_car(scenario):
+        equivalent: LinearWheelset = _half_car_models(
+            scenario.half_car, scenario.half_car_contact_table
+        )[2]
+        return equivalent
+    vehicle: LinearWheelset = scenario.vehicle
+    return vehicle
+
+
+def kinematic_model(scenario: Any, method: str) -> tuple[EstimatorParams, ConicityCurve | None]:
+    """Kinematic-family parameters and, for the half car, its contact's conicity curve."""
+    params = scenario.estimator_params(method)
+    if not _is_half_car(scenario):
+        return params, None
+    _, curve, wheelset = _half_car_models(scenario.half_car, scenario.half_car_contact_table)
+    params = replace(
+        params,
+        contact_semi_distance_m=wheelset.contact_semi_distance_m,
+        rolling_radius_m=wheelset.rolling_radius_m,
+        conicity=float(curve.conicity[0]),
+    )
+    return params, curve
+
+
 def _kalman_params(scenario: Any, lag_samples: int) -> KalmanParams:
     return KalmanParams.from_parts(
-        vehicle=scenario.vehicle,
+        vehicle=_kalman_vehicle(scenario),
         speed_m_s=scenario.run.speed_m_s,
         spacing_m=scenario.estimator_params('kinematic').spacing_m,
         sensor=scenario.sensor,
@@ -76,7 +160,7 @@ def streaming_estimator(scenario: Any, method: str | None = None) -> StreamingEs
     """The streaming estimator ``method`` (default: the scenario's) for the node."""
     method = method or scenario.estimator.method
     if method in ('raw', 'kinematic'):
-        return KinematicEstimator(scenario.estimator_params(method))
+        return KinematicEstimator(*kinematic_model(scenario, method))
     if method == 'kalman':
         spacing = scenario.estimator_params('kinematic').spacing_m
         lag = round(scenario.estimator.kalman_lag_m / spacing)
@@ -96,13 +180,12 @@ def batch_estimate(
 ) -> BatchEstimate:
     """Estimates of ``method`` from a whole recorded measurement (the smoother for Kalman)."""
     if method in ('raw', 'kinematic'):
-        alignment, level = estimate_batch(
-            scenario.estimator_params(method), lateral_m, yaw_rad, vertical_m
-        )
+        kinematic, curve = kinematic_model(scenario, method)
+        alignment, level = estimate_batch(kinematic, lateral_m, yaw_rad, vertical_m, curve)
         return BatchEstimate(alignment_m=alignment, level_m=level)
     if method == 'wiener':
         params = WienerParams.from_parts(
-            vehicle=scenario.vehicle,
+            vehicle=_linear_model(scenario),
             speed_m_s=scenario.run.speed_m_s,
             spacing_m=scenario.estimator_params('kinematic').spacing_m,
             sensor=scenario.sensor,

@@ -7,6 +7,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from inverse import EstimatorError, EstimatorParams, KinematicEstimator, estimate_batch
+from inverse.kinematic import ConicityCurve
 
 B, R0, GAMMA, SPACING = 0.75, 0.425, 0.15, 0.25
 WAVELENGTHS = (5.0, 9.0, 14.0, 40.0)
@@ -101,3 +102,81 @@ def test_bad_configuration_is_rejected() -> None:
         EstimatorParams(method='wiener')
     with pytest.raises(EstimatorError, match='conicity must be a finite number > 0'):
         EstimatorParams(conicity=0.0)
+
+
+# --- conicity that depends on the amplitude -------------------------------------------------
+
+GAMMA0, Y_REF = 0.05, 2e-3  # γe(ŷ) = γ0 (1 + ŷ/ŷ_ref): a profile that stiffens toward the flange
+
+
+def _curve(window_m: float = 50.0) -> ConicityCurve:
+    amplitude = np.linspace(1e-4, 8e-3, 80)
+    return ConicityCurve(
+        amplitude_m=amplitude, conicity=GAMMA0 * (1 + amplitude / Y_REF), window_m=window_m
+    )
+
+
+def _forced_kinematic(relative_m: float, wavelength_m: float, n: int) -> tuple[np.ndarray, ...]:
+    """Steady kinematic motion whose relative amplitude is ``relative_m``, at γ = γe(that).
+
+    y'' = -k² (y - y_c), k² = γ/(b r0): y = y_c k²/(k² - Ω²), y - y_c = y_c Ω²/(k² - Ω²).
+    """
+    s = SPACING * np.arange(n)
+    omega = 2 * math.pi / wavelength_m
+    k2 = GAMMA0 * (1 + relative_m / Y_REF) / (B * R0)
+    amplitude = relative_m * abs(k2 - omega**2) / omega**2
+    y_c = amplitude * np.sin(omega * s)
+    gain = k2 / (k2 - omega**2)
+    return s, y_c, gain * y_c, gain * amplitude * omega * np.cos(omega * s)
+
+
+def test_conicity_at_the_estimated_amplitude_recovers_the_centreline() -> None:
+    s, truth, y, psi = _forced_kinematic(3e-3, 15.0, 2400)
+    inner = (s > 60) & (s < s[-1] - 20)
+    adaptive, _ = estimate_batch(_params('kinematic'), y, psi, 0 * y, _curve())
+    fixed, _ = estimate_batch(
+        EstimatorParams(
+            spacing_m=SPACING, contact_semi_distance_m=B, rolling_radius_m=R0, conicity=GAMMA0
+        ),
+        y,
+        psi,
+        0 * y,
+    )
+    peak = np.abs(truth[inner]).max()
+    assert np.abs(adaptive - truth)[inner].max() < 0.02 * peak
+    assert np.abs(fixed - truth)[inner].max() > 0.5 * peak  # γ of small amplitudes: wrong
+
+
+def test_adaptive_streaming_equals_batch_and_a_flat_curve_is_the_fixed_conicity() -> None:
+    s, _, y, psi = _forced_kinematic(2e-3, 12.0, 1200)
+    curve = _curve(window_m=20.0)
+    estimator = KinematicEstimator(_params('kinematic'), curve)
+    out = []
+    for k in range(s.size):
+        out += estimator.push(k, float(s[k]), float(y[k]), float(psi[k]), 0.0)
+    out += estimator.flush()
+    batch, _ = estimate_batch(_params('kinematic'), y, psi, 0 * y, curve)
+    np.testing.assert_allclose([e.alignment_m for e in out], batch, rtol=0, atol=1e-15)
+    flat = ConicityCurve(amplitude_m=np.array([1e-4, 1e-2]), conicity=np.full(2, GAMMA))
+    np.testing.assert_allclose(
+        estimate_batch(_params('kinematic'), y, psi, 0 * y, flat)[0],
+        estimate_batch(_params('kinematic'), y, psi, 0 * y)[0],
+        rtol=0,
+        atol=1e-15,
+    )
+    raw = estimate_batch(_params('raw'), y, psi, 0 * y, curve)[0]
+    np.testing.assert_array_equal(raw, estimate_batch(_params('raw'), y, psi, 0 * y)[0])
+
+
+def test_bad_conicity_curves_are_rejected() -> None:
+    a = np.array([1e-3, 2e-3, 3e-3])
+    with pytest.raises(EstimatorError, match='strictly increasing'):
+        ConicityCurve(amplitude_m=a[::-1], conicity=np.full(3, 0.1))
+    with pytest.raises(EstimatorError, match='conicity must be in'):
+        ConicityCurve(amplitude_m=a, conicity=np.array([0.1, 0.0, 0.1]))
+    with pytest.raises(EstimatorError, match='must increase with the amplitude'):
+        ConicityCurve(amplitude_m=a, conicity=np.array([0.3, 0.1, 0.05]))
+    with pytest.raises(EstimatorError, match='equal length'):
+        ConicityCurve(amplitude_m=a, conicity=np.full(2, 0.1))
+    with pytest.raises(EstimatorError, match='window_m'):
+        ConicityCurve(amplitude_m=a, conicity=np.full(3, 0.1), window_m=0.0)

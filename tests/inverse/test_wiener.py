@@ -1,5 +1,6 @@
 """Wiener deconvolution with the linear wheelset: beats the baselines, honest std, clear errors."""
 
+import dataclasses
 import math
 from typing import Any
 
@@ -170,3 +171,29 @@ def test_a_perfect_sensor_is_floored_not_divided_by_zero() -> None:
     assert np.all(np.isfinite(result.alignment_m))
     error = (result.alignment_m - record.rails.alignment_m)[INNER]
     assert np.sqrt(np.mean(error**2)) < 0.02 * np.sqrt(np.mean(record.rails.alignment_m**2))
+
+
+class _Response:
+    """A linear vehicle given only by its transfer functions (here: the linear wheelset's)."""
+
+    def __init__(self, vehicle: LinearWheelset, shape_error: bool = False) -> None:
+        self.vehicle, self.shape_error = vehicle, shape_error
+
+    def alignment_response(self, speed_m_s: float, omega_rad_m: Any) -> np.ndarray:
+        H = transfer_functions(self.vehicle, speed_m_s, omega_rad_m)
+        return H[:, :1] if self.shape_error else H
+
+
+def test_any_linear_model_by_its_transfer_functions(run: tuple[Scenario, RunRecord]) -> None:
+    scenario, record = run
+    y, psi = record.measured[:, 0], record.measured[:, 1]
+    reference = deconvolve(params(scenario), y, psi)
+    other = dataclasses.replace(params(scenario), vehicle=_Response(scenario.vehicle))
+    result = deconvolve(other, y, psi)
+    np.testing.assert_array_equal(result.alignment_m, reference.alignment_m)
+    np.testing.assert_array_equal(result.alignment_std_m, reference.alignment_std_m)
+    broken = dataclasses.replace(params(scenario), vehicle=_Response(scenario.vehicle, True))
+    with pytest.raises(EstimatorError, match='alignment_response must return finite values'):
+        deconvolve(broken, y, psi)
+    with pytest.raises(EstimatorError, match='vehicle must be a LinearWheelset or have'):
+        dataclasses.replace(params(scenario), vehicle=object())  # type: ignore[arg-type]

@@ -1,14 +1,19 @@
 """Every estimator through the report: on a random track the model-based ones beat the baselines."""
 
+import cmath
 import dataclasses
+import math
 from pathlib import Path
+from typing import Any
 
 import pytest
 
 from inverse import EstimatorError
+from inverse.metrics import sinusoid_amplitude
 from vmv import load_scenario
-from vmv.estimators import METHOD_NAMES, streaming_estimator
+from vmv.estimators import METHOD_NAMES, batch_estimate, kinematic_model, streaming_estimator
 from vmv.offline import run_offline
+from vmv.scenario import scenario_from_flat
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -60,3 +65,69 @@ def test_batch_only_methods_have_no_streaming_form() -> None:
     scenario = load_scenario(REPO / 'config' / 'cases' / 'german_low_30.yaml')
     with pytest.raises(EstimatorError, match="'wiener' has no streaming form"):
         streaming_estimator(scenario, 'wiener')
+
+
+# --- the half car: the estimators take its model -------------------------------------------
+
+HALF_CAR_TABLE = REPO.parent / 'shared' / 'data' / 'dtu-rsgeo' / 'RSGEO_1o40.dat'
+
+
+def _half_car_scenario(wavelength_m: float, amplitude_m: float) -> Any:
+    scenario = scenario_from_flat(
+        {
+            'vehicle_model': 'half_car',
+            'half_car_contact_table': str(HALF_CAR_TABLE),
+            'run.speed_m_s': 30.0,
+            'run.distance_m': 800.0,
+            'track.alignment_wavelength_m': wavelength_m,
+            'track.alignment_amplitude_m': amplitude_m,
+            'sensor.lateral_noise_std_m': 5e-5,
+            'sensor.yaw_noise_std_rad': 5e-6,
+        }
+    )
+    return scenario
+
+
+def _forcing_error(scenario: Any, record: Any, method: str) -> complex:
+    """Estimated over true complex amplitude at the forcing wavelength (200 m … end - 40 m)."""
+    measured = record.measured
+    estimate = batch_estimate(
+        scenario, method, measured[:, 0], measured[:, 1], record.vertical_measured[:, 0]
+    ).alignment_m
+    keep = (record.s_m > 200.0) & (record.s_m < record.s_m[-1] - 40.0)
+    wavelength = scenario.track.alignment_wavelength_m
+    truth = sinusoid_amplitude(record.rails.alignment_m[keep], record.s_m[keep], wavelength)
+    return sinusoid_amplitude(estimate[keep], record.s_m[keep], wavelength) / truth
+
+
+@pytest.mark.parametrize(('wavelength_m', 'amplitude_m'), [(10.0, 5e-4), (40.0, 3e-3)])
+def test_half_car_estimators_use_the_half_car(wavelength_m: float, amplitude_m: float) -> None:
+    # amplitudes at which the half car still responds linearly at 30 m/s (issue 5)
+    scenario = _half_car_scenario(wavelength_m, amplitude_m)
+    record = scenario.simulate()
+    mismatched = dataclasses.replace(scenario, vehicle_model='linear_wheelset')
+    wiener = _forcing_error(scenario, record, 'wiener')
+    assert abs(wiener) == pytest.approx(1.0, abs=0.1)
+    assert abs(math.degrees(cmath.phase(wiener))) < 10.0
+    assert abs(_forcing_error(mismatched, record, 'wiener') - 1.0) > 3.0 * abs(wiener - 1.0)
+    # kinematic: the table's conicity at the amplitude, far better than the wheelset's 0.15
+    kinematic = _forcing_error(scenario, record, 'kinematic')
+    assert abs(kinematic - 1.0) < 0.35
+    assert abs(_forcing_error(mismatched, record, 'kinematic') - 1.0) > 1.5 * abs(kinematic - 1.0)
+
+
+def test_half_car_kalman_runs_on_the_equivalent_wheelset() -> None:
+    scenario = _half_car_scenario(10.0, 5e-4)
+    estimator = streaming_estimator(scenario, 'kalman')
+    vehicle = estimator.params.vehicle  # type: ignore[attr-defined]
+    assert vehicle.conicity == pytest.approx(0.03, abs=0.005)  # RSGEO 1:40, not 0.15
+    assert vehicle.mass_kg == scenario.half_car.wheelset_mass_kg
+    kinematic, curve = kinematic_model(scenario, 'kinematic')
+    assert curve is not None
+    assert kinematic.conicity == curve.conicity[0]
+    assert (
+        kinematic_model(
+            dataclasses.replace(scenario, vehicle_model='linear_wheelset'), 'kinematic'
+        )[1]
+        is None
+    )
