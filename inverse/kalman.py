@@ -2,16 +2,17 @@
 
 State (s the distance of the leading wheelset, ' = d/ds = (1/v) d/dt)::
 
-    z = [y, ψ, y', ψ', a, a', b_ψ, γ]    (b_ψ with ``estimate_yaw_bias``, γ with ``estimate_conicity``)
+    z = [y, ψ, y', ψ', a, a', b_ψ, b_y, γ]    (b_ψ with ``estimate_yaw_bias``, b_y with
+                                              ``estimate_lateral_bias``, γ with ``estimate_conicity``)
 
 y, ψ the wheelset's lateral displacement and yaw (``sim_core.linear_wheelset`` with its rates
 converted to the distance domain: x_s = T x, T = diag(1, 1, 1/v, 1/v), so F_w = T A T⁻¹/v and
 b_w = T B/v), a the track alignment driven by the German shaping filter of ``inverse.shaping``,
-b_ψ the bias of the yaw sensor and γ the equivalent conicity, both random walks. With white
-noise w (unit density in s)
+b_ψ and b_y the biases (drifts) of the yaw and lateral sensors and γ the equivalent conicity,
+all random walks. With white noise w (unit density in s)
 
     d[x_s, a, a']/ds = F(γ) [x_s, a, a'] + G w,      F(γ) = [[F_w(γ), b_w(γ) e₁ᵀ], [0, F_t]],
-    db_ψ/ds = q_b w_b,     dγ/ds = q_γ w_γ,
+    db_ψ/ds = q_ψ w_ψ,     db_y/ds = q_y w_y,     dγ/ds = q_γ w_γ,
 
 where G feeds the shaping noise √(πA) Ω_c into a' and a small model noise q_m into y' and ψ'
 (forces the linear model does not have; it also keeps the smoother's covariances invertible).
@@ -28,15 +29,21 @@ Extended Kalman filter (γ estimated): the prediction z⁻ = [Φ(γ̂) x̂; γ̂
 and the covariance is propagated with the Jacobian J = [[Φ(γ̂), ∂Φ/∂γ x̂], [0, 1]], i.e. the
 model is linearised about the current estimate (Särkkä, Bayesian Filtering and Smoothing,
 2013, ch. 5; the smoother is the extended RTS smoother of ch. 9, with the same Jacobians).
-γ̂ is held inside the table range. Measurements: y_w and ψ + b_ψ with the sensor noise
+γ̂ is held inside the table range. Measurements: y_w + b_y and ψ + b_ψ with the sensor noise
 variances, R = diag(σ_y², σ_ψ²). With fixed conicity the filter is the exact linear Kalman
 filter.
+
+Sensor drift: the walks q_ψ, q_y and the priors of b_ψ, b_y follow from the sensor's random-walk
+and Gauss–Markov drift (``inverse.kalman_model``, eq. 1: q_b² = q_0² + (q² + 2σ²/τ)/v), so the
+filter splits the long-wavelength content of the measurement between track and drift by their
+prior spectra; the 3–70 m bands, where the track dominates, stay clean.
 
 Sensor bias: a constant offset of y_w or ψ contradicts the wheelset's static balance
 (c_y y = C2 ψ) and, unmodelled, ruins the NIS. With the yaw bias state, the pair (constant
 alignment, b_ψ) explains any constant offset of both channels, so the NIS stays consistent; a
 lateral sensor bias b_y then shows up as an alignment offset of b_y/H_y(0) (≈ 1.06 b_y), which
-no instrument on the vehicle can tell from a track offset and which no wavelength band sees.
+no instrument on the vehicle can tell from a track offset and which no wavelength band sees
+(with the b_y state the offset is split between b_y and the alignment by their priors).
 
 Identifiability of γ: the yaw equation fixes only γ (y - a), so every γ explains the measured
 motion with some track; γ is pinned by the shaping prior alone (the track a wrong γ needs has
@@ -60,11 +67,9 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import expm, solve_discrete_lyapunov
 from scipy.stats import binom, chi2
 
-from inverse.errors import EstimatorError, require_positive
-from inverse.shaping import GERMAN_LOW_A, shaping_filter
-from inverse.wiener import NOISE_FLOOR_M, NOISE_FLOOR_RAD
-from sim_core.linear_wheelset import LinearWheelset
-from sim_core.sensor import AxleSensor
+from inverse.errors import EstimatorError
+from inverse.kalman_model import KalmanParams
+from inverse.shaping import shaping_filter
 
 __all__ = [
     'STATE_NAMES',
@@ -81,7 +86,7 @@ __all__ = [
     'update',
 ]
 
-#: Order of the augmented state z.
+#: Order of the augmented state z (the last three only when estimated, see KalmanParams).
 STATE_NAMES = (
     'lateral',
     'yaw',
@@ -89,102 +94,11 @@ STATE_NAMES = (
     'yaw_slope',
     'alignment',
     'alignment_slope',
+    'yaw_bias',
+    'lateral_bias',
     'conicity',
 )
 _A = 4  # index of the alignment in z
-_BIAS = 6  # index of the yaw bias in z, when estimated
-
-
-@dataclass(frozen=True, slots=True, kw_only=True)
-class KalmanParams:
-    """The filter's model: vehicle (its conicity the initial guess), grid, noise, priors, lag."""
-
-    vehicle: LinearWheelset
-    speed_m_s: float
-    spacing_m: float
-    lateral_noise_std_m: float
-    yaw_noise_std_rad: float
-    spectrum_a: float = GERMAN_LOW_A
-    model_noise_per_sqrt_m: float = 1e-5
-    estimate_yaw_bias: bool = True
-    yaw_bias_std_rad: float = 1e-3
-    yaw_bias_walk_rad_per_sqrt_m: float = 1e-7
-    estimate_conicity: bool = True
-    conicity_std: float = 0.05
-    conicity_walk_per_sqrt_m: float = 1e-4
-    conicity_min: float = 0.02
-    conicity_max: float = 0.6
-    conicity_step: float = 0.01
-    lag_samples: int = 0
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.vehicle, LinearWheelset):
-            raise EstimatorError(f'vehicle must be a LinearWheelset, got {self.vehicle!r}')
-        require_positive(
-            self,
-            'speed_m_s',
-            'spacing_m',
-            'lateral_noise_std_m',
-            'yaw_noise_std_rad',
-            'spectrum_a',
-            'model_noise_per_sqrt_m',
-            'yaw_bias_std_rad',
-            'yaw_bias_walk_rad_per_sqrt_m',
-            'conicity_std',
-            'conicity_walk_per_sqrt_m',
-            'conicity_min',
-            'conicity_step',
-        )
-        if not self.conicity_min <= self.vehicle.conicity <= self.conicity_max:
-            raise EstimatorError(
-                f'vehicle.conicity must lie in [conicity_min, conicity_max] = '
-                f'[{self.conicity_min}, {self.conicity_max}], got {self.vehicle.conicity!r}'
-            )
-        if isinstance(self.lag_samples, bool) or not isinstance(self.lag_samples, int):
-            raise EstimatorError(f'lag_samples must be an integer, got {self.lag_samples!r}')
-        if self.lag_samples < 0:
-            raise EstimatorError(f'lag_samples must be >= 0, got {self.lag_samples!r}')
-
-    @classmethod
-    def from_parts(
-        cls,
-        *,
-        vehicle: LinearWheelset,
-        speed_m_s: float,
-        spacing_m: float,
-        sensor: AxleSensor,
-        estimate_conicity: bool = True,
-        estimate_yaw_bias: bool = True,
-        lag_samples: int = 0,
-        spectrum_a: float = GERMAN_LOW_A,
-    ) -> 'KalmanParams':
-        """Parameters from the scenario's pieces; noise below the floors is raised to them."""
-        return cls(
-            vehicle=vehicle,
-            speed_m_s=speed_m_s,
-            spacing_m=spacing_m,
-            lateral_noise_std_m=max(sensor.lateral_noise_std_m, NOISE_FLOOR_M),
-            yaw_noise_std_rad=max(sensor.yaw_noise_std_rad, NOISE_FLOOR_RAD),
-            estimate_conicity=estimate_conicity,
-            estimate_yaw_bias=estimate_yaw_bias,
-            lag_samples=lag_samples,
-            spectrum_a=spectrum_a,
-        )
-
-    @property
-    def dim(self) -> int:
-        """Dimension of the state z: 6, plus 1 for the yaw bias, plus 1 for the conicity."""
-        return 6 + int(self.estimate_yaw_bias) + int(self.estimate_conicity)
-
-    @property
-    def conicity_index(self) -> int | None:
-        """Index of γ in z (the last), None when the conicity is fixed."""
-        return self.dim - 1 if self.estimate_conicity else None
-
-    @property
-    def delay_m(self) -> float:
-        """Distance by which the streaming estimate trails the measurement [m]."""
-        return self.lag_samples * self.spacing_m
 
 
 def predict(
@@ -262,9 +176,11 @@ def _tables(params: KalmanParams) -> _Tables:
     Phi = np.empty((grid.size, 6, 6))
     dPhi = np.zeros((grid.size, 6, 6))
     Q = np.zeros((grid.size, dim, dim))
-    g = params.conicity_index
-    if params.estimate_yaw_bias:
-        Q[:, _BIAS, _BIAS] = params.yaw_bias_walk_rad_per_sqrt_m**2 * ds
+    g, ib, iy = params.conicity_index, params.yaw_bias_index, params.lateral_bias_index
+    if ib is not None:
+        Q[:, ib, ib] = params.yaw_bias_walk_rad_per_sqrt_m**2 * ds
+    if iy is not None:
+        Q[:, iy, iy] = params.lateral_bias_walk_m_per_sqrt_m**2 * ds
     F1 = _continuous(params, 1.0)[0] - _continuous(params, 0.5)[0]
     F1 *= 2.0  # ∂F/∂γ: F is affine in γ
     for i, gamma in enumerate(grid):
@@ -283,8 +199,10 @@ def _tables(params: KalmanParams) -> _Tables:
     P0[:6, :6] = solve_discrete_lyapunov(Phi0, Q0)
     P0[:6, :6] = 0.5 * (P0[:6, :6] + P0[:6, :6].T)
     x0 = np.zeros(dim)
-    if params.estimate_yaw_bias:
-        P0[_BIAS, _BIAS] = params.yaw_bias_std_rad**2
+    if ib is not None:
+        P0[ib, ib] = params.yaw_bias_std_rad**2
+    if iy is not None:
+        P0[iy, iy] = params.lateral_bias_std_m**2
     if g is not None:
         P0[g, g] = params.conicity_std**2
         x0[g] = params.vehicle.conicity
@@ -299,7 +217,7 @@ class KalmanFilter:
     measurement, returns its NIS and leaves the gain ``K`` (dim, 2), ``S_inv`` (2, 2) and the
     ``innovation`` ν (2,) of that update. The arithmetic is that of :func:`predict` and
     :func:`update` (tested), written out for the small matrices and a 2 × 2 innovation
-    covariance, with H = [[1, 0, …], [0, 1, 0, 0, 0, 0, 1 (b_ψ), …]].
+    covariance, with H = [[1, 0, …, 1 (b_y), …], [0, 1, 0, 0, 0, 0, 1 (b_ψ), …]].
     """
 
     def __init__(self, params: KalmanParams) -> None:
@@ -321,7 +239,8 @@ class KalmanFilter:
         self._high = float(tables.grid[-1])
         self._inv_step = 1.0 / params.conicity_step
         self._g = params.conicity_index
-        self._bias = params.estimate_yaw_bias
+        self._ib = params.yaw_bias_index
+        self._iy = params.lateral_bias_index
         if self._g is None:
             self.J[:6, :6] = tables.Phi[0]
 
@@ -350,19 +269,23 @@ class KalmanFilter:
     def update(self, lateral_m: float, yaw_rad: float) -> float:
         """Measurement update by y_w [m] and ψ [rad]; returns the NIS."""
         x, P, PH, Si, K, nu = self.x, self.P, self._ph, self.S_inv, self.K, self.innovation
+        ib, iy = self._ib, self._iy
         np.copyto(PH, P[:, :2])  # P Hᵀ
-        predicted = x[1]
-        if self._bias:
-            PH[:, 1] += P[:, _BIAS]
-            predicted += x[_BIAS]
-        s00 = PH[0, 0] + self._r0
-        s01 = PH[0, 1]
-        s11 = PH[1, 1] + (PH[_BIAS, 1] if self._bias else 0.0) + self._r1
+        predicted_y, predicted = x[0], x[1]
+        if ib is not None:
+            PH[:, 1] += P[:, ib]
+            predicted += x[ib]
+        if iy is not None:
+            PH[:, 0] += P[:, iy]
+            predicted_y += x[iy]
+        s00 = PH[0, 0] + (PH[iy, 0] if iy is not None else 0.0) + self._r0
+        s01 = PH[0, 1] + (PH[iy, 1] if iy is not None else 0.0)
+        s11 = PH[1, 1] + (PH[ib, 1] if ib is not None else 0.0) + self._r1
         det = s00 * s11 - s01 * s01
         Si[0, 0] = s11 / det
         Si[0, 1] = Si[1, 0] = -s01 / det
         Si[1, 1] = s00 / det
-        n0 = lateral_m - x[0]
+        n0 = lateral_m - predicted_y
         n1 = yaw_rad - predicted
         nu[0] = n0
         nu[1] = n1
@@ -519,8 +442,11 @@ class KalmanEstimator:
         HB = self._HB
         if lag:
             np.copyto(HB, self._B[:2])  # H B
-            if self.params.estimate_yaw_bias:
-                HB[1] += self._B[_BIAS]
+            ib, iy = self.params.yaw_bias_index, self.params.lateral_bias_index
+            if ib is not None:
+                HB[1] += self._B[ib]
+            if iy is not None:
+                HB[0] += self._B[iy]
         nis = f.update(lateral_m, yaw_rad)
         self._last = (stamp_ns, s_m)
         self._meta.append((stamp_ns, s_m, vertical_m, nis))
@@ -584,7 +510,7 @@ class KalmanResult:
     """Batch output, each array (n,): smoothed and causal (filtered) estimates with their std.
 
     ``gauge_m`` and ``gauge_std_m`` are NaN: gauge is not observable by this model; so are the
-    yaw bias fields when the bias is not estimated.
+    yaw and lateral bias fields when that bias is not estimated.
     """
 
     alignment_m: NDArray[np.float64]
@@ -596,6 +522,8 @@ class KalmanResult:
     nis: NDArray[np.float64]
     yaw_bias_rad: NDArray[np.float64]
     yaw_bias_std_rad: NDArray[np.float64]
+    lateral_bias_m: NDArray[np.float64]
+    lateral_bias_std_m: NDArray[np.float64]
     gauge_m: NDArray[np.float64]
     gauge_std_m: NDArray[np.float64]
 
@@ -637,10 +565,13 @@ def kalman_smooth(
     else:
         conicity, conicity_var = np.full(n, params.vehicle.conicity), np.zeros(n)
     nan = np.full(n, math.nan)
-    if params.estimate_yaw_bias:
-        bias, bias_var = xs[:, _BIAS].copy(), Ps[:, _BIAS, _BIAS]
-    else:
-        bias, bias_var = nan.copy(), nan.copy()
+    biases = []
+    for index in (params.yaw_bias_index, params.lateral_bias_index):
+        if index is None:
+            biases.append((nan.copy(), nan.copy()))
+        else:
+            biases.append((xs[:, index].copy(), np.sqrt(np.maximum(Ps[:, index, index], 0.0))))
+    (bias, bias_std), (lateral_bias, lateral_bias_std) = biases
     return KalmanResult(
         alignment_m=xs[:, _A].copy(),
         alignment_std_m=np.sqrt(np.maximum(Ps[:, _A, _A], 0.0)),
@@ -650,7 +581,9 @@ def kalman_smooth(
         conicity_std=np.sqrt(np.maximum(conicity_var, 0.0)),
         nis=np.array([e.nis for e in entries]),
         yaw_bias_rad=bias,
-        yaw_bias_std_rad=np.sqrt(np.maximum(bias_var, 0.0)),
+        yaw_bias_std_rad=bias_std,
+        lateral_bias_m=lateral_bias,
+        lateral_bias_std_m=lateral_bias_std,
         gauge_m=nan,
         gauge_std_m=nan.copy(),
     )

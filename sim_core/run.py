@@ -2,6 +2,8 @@
 
 Sample k is at time t_k = k·T (T an integer number of nanoseconds, the time the vehicle needs for
 one spacing) and at distance s_k = v t_k. Every published topic of a step carries stamp t_k.
+Truth and comparison stay on the true s_k; the odometry (what the estimator is told) is the
+sensor's s̃_k and ṽ_k (``sim_core.sensor``).
 """
 
 import math
@@ -74,7 +76,9 @@ class RunRecord:
 
     ``states`` and ``measured`` have shape (n, 4): [y, ψ, ẏ, ψ̇] of the (single) wheelset in the
     ``track`` frame; ``vertical_states`` and ``vertical_measured`` (n, 2): [z, ż], z up. The
-    measured arrays include sensor noise and bias.
+    measured arrays include sensor noise, bias and drift. ``measured_s_m`` and
+    ``measured_speed_m_s`` (n,) are the odometry's distance and speed; None (a record built
+    without them) means perfect odometry, see :attr:`odometry_s_m` and :attr:`odometry_speed_m_s`.
     """
 
     params: RunParams
@@ -86,6 +90,20 @@ class RunRecord:
     vertical_measured: NDArray[np.float64]
     rails: RailGeometry
     health: VehicleHealth = field(repr=False)
+    measured_s_m: NDArray[np.float64] | None = field(default=None, repr=False)
+    measured_speed_m_s: NDArray[np.float64] | None = field(default=None, repr=False)
+
+    @property
+    def odometry_s_m(self) -> NDArray[np.float64]:
+        """Distance s̃ (n,) the estimator receives on vehicle/odometry [m]."""
+        return self.s_m if self.measured_s_m is None else self.measured_s_m
+
+    @property
+    def odometry_speed_m_s(self) -> NDArray[np.float64]:
+        """Speed ṽ (n,) the estimator receives on vehicle/odometry [m/s]."""
+        if self.measured_speed_m_s is None:
+            return np.full(self.s_m.shape, self.params.speed_m_s)
+        return self.measured_speed_m_s
 
 
 def simulate_run(
@@ -105,7 +123,8 @@ def simulate_run(
     substeps = vertical.substeps(step_s)
     fine_s_m = run.speed_m_s * step_s * np.arange((n - 1) * substeps + 1) / substeps
     vertical_states = vertical.simulate(step_s / substeps, track.level_m(fine_s_m))[::substeps]
-    measured, vertical_measured = sensor.measure(states, vertical_states)
+    measured, vertical_measured = sensor.measure(states, vertical_states, step_s=step_s)
+    measured_s_m, measured_speed_m_s = sensor.odometry(s_m, run.speed_m_s)
     fx, fy = vehicle.creep_forces_n(run.speed_m_s, states, rails.alignment_m)
     relative_m = states[:, 0] - rails.alignment_m
     # The flange closes on the side the wheelset moves to; gauge widening opens both gaps.
@@ -127,4 +146,6 @@ def simulate_run(
         vertical_measured=vertical_measured,
         rails=rails,
         health=health,
+        measured_s_m=measured_s_m,
+        measured_speed_m_s=measured_speed_m_s,
     )

@@ -48,8 +48,12 @@ def step_records(record: RunRecord, k: int) -> tuple[Joints, Odometry, Joints, J
         positions=(float(measured[0]), float(measured[1]), float(vertical[0])),
         velocities=(float(measured[2]), float(measured[3]), float(vertical[1])),
     )
+    # what the odometry measures (scale error, drift, noise); truth stays on the true s
+    speed = record.measured_speed_m_s
     odometry = Odometry(
-        stamp_ns=stamp, s_m=float(record.s_m[k]), speed_m_s=record.params.speed_m_s
+        stamp_ns=stamp,
+        s_m=float(record.odometry_s_m[k]),
+        speed_m_s=record.params.speed_m_s if speed is None else float(speed[k]),
     )
     vehicle_state = Joints(
         stamp_ns=stamp,

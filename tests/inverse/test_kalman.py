@@ -2,6 +2,7 @@
 
 import math
 from dataclasses import replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -23,7 +24,8 @@ from inverse.kalman import (
 )
 from inverse.metrics import BANDS, VerdictRule, band_metrics, sinusoid_amplitude
 from inverse.shaping import german_alignment_variance, shaping_filter, sum_of_cosines
-from sim_core import LinearWheelset, RailGeometry, RunRecord, simulate_run
+from sim_core import AxleSensor, LinearWheelset, RailGeometry, RunRecord, simulate_run
+from vmv import load_scenario
 from vmv.scenario import Scenario, scenario_from_flat
 
 NOISE = {'sensor.lateral_noise_std_m': 1e-4, 'sensor.yaw_noise_std_rad': 5e-5}
@@ -82,7 +84,8 @@ def test_discretised_shaping_filter_keeps_the_spectrum_variance() -> None:
     assert np.all(np.linalg.eigvalsh(Q) > 0)
 
 
-def test_fast_step_equals_the_textbook_kernels() -> None:
+@pytest.mark.parametrize('lateral_bias', [False, True])
+def test_fast_step_equals_the_textbook_kernels(lateral_bias: bool) -> None:
     p = KalmanParams(
         vehicle=LinearWheelset(),
         speed_m_s=30.0,
@@ -90,12 +93,17 @@ def test_fast_step_equals_the_textbook_kernels() -> None:
         lateral_noise_std_m=1e-4,
         yaw_noise_std_rad=5e-5,
         estimate_conicity=False,
+        estimate_lateral_bias=lateral_bias,
+        lateral_bias_walk_m_per_sqrt_m=1e-5,
     )
     f = KalmanFilter(p)
     x, P = f.x.copy(), f.P.copy()
     F, Q = f.J.copy(), f._tables.Q[0]
-    H = np.zeros((2, 7))
+    H = np.zeros((2, p.dim))
     H[0, 0] = H[1, 1] = H[1, 6] = 1.0  # ψ measured with the yaw bias state
+    if lateral_bias:
+        H[0, 7] = 1.0  # y measured with the lateral bias state
+        assert Q[7, 7] == pytest.approx(1e-10 * 0.25)
     R = np.diag([1e-8, 2.5e-9])
     rng = np.random.default_rng(4)
     for _ in range(50):
@@ -191,13 +199,14 @@ def test_streaming_filter_equals_the_batch_forward_pass_and_keeps_covariances_sp
     assert all(math.isnan(e.gauge_m) and math.isnan(e.gauge_std_m) for e in out)
 
 
+@pytest.mark.parametrize('lateral_bias', [False, True])
 def test_fixed_lag_estimate_equals_the_smoother_on_the_data_so_far(
-    run: tuple[Scenario, RunRecord],
+    run: tuple[Scenario, RunRecord], lateral_bias: bool
 ) -> None:
     scenario, record = run
     n, lag = 400, 12
     y, psi = record.measured[:n, 0], record.measured[:n, 1]
-    p = params(scenario, lag_samples=lag)
+    p = params(scenario, lag_samples=lag, estimate_lateral_bias=lateral_bias)
     estimator = KalmanEstimator(p)
     assert estimator.delay_m == pytest.approx(lag * p.spacing_m)
     out = []
@@ -340,3 +349,110 @@ def test_sensor_bias_is_absorbed_and_the_yaw_bias_estimated(
         assert nrmse[1] == pytest.approx(nrmse[0], rel=0.05)
     unmodelled = kalman_smooth(replace(p, estimate_yaw_bias=False), y + 1e-3, psi)
     assert not nis_consistency(unmodelled.nis[SKIP:]).consistent
+
+
+def test_from_parts_maps_the_sensor_drift_to_bias_walks() -> None:
+    sensor = AxleSensor(
+        lateral_drift_m_per_sqrt_s=2e-4,
+        lateral_drift_std_m=1e-3,
+        lateral_drift_time_s=5.0,
+        yaw_drift_rad_per_sqrt_s=1e-5,
+    )
+    pieces = {'vehicle': LinearWheelset(), 'speed_m_s': 30.0, 'spacing_m': 0.25}
+    p = KalmanParams.from_parts(sensor=sensor, **pieces)  # type: ignore[arg-type]
+    # eq. (1) of inverse.kalman_model: q_b² = q_0² + (q² + 2σ²/τ)/v, σ_b0² = σ_0² + σ²
+    assert p.lateral_bias_walk_m_per_sqrt_m == pytest.approx(
+        math.sqrt(1e-14 + (4e-8 + 2e-6 / 5.0) / 30.0)
+    )
+    assert p.yaw_bias_walk_rad_per_sqrt_m == pytest.approx(math.sqrt(1e-14 + 1e-10 / 30.0))
+    assert p.lateral_bias_std_m == pytest.approx(math.hypot(1e-2, 1e-3))
+    assert p.estimate_lateral_bias
+    assert (p.dim, p.lateral_bias_index) == (9, 7)
+    ignored = KalmanParams.from_parts(sensor=sensor, sensor_drift=False, **pieces)  # type: ignore[arg-type]
+    assert not ignored.estimate_lateral_bias
+    assert ignored.yaw_bias_walk_rad_per_sqrt_m == 1e-7
+    plain = KalmanParams.from_parts(sensor=AxleSensor(), **pieces)  # type: ignore[arg-type]
+    assert (plain.dim, plain.lateral_bias_index) == (8, None)  # no drift: the filter as before
+
+
+@pytest.fixture(scope='module')
+def drift_runs() -> dict[str, Any]:
+    """german_low_30 over 1 km with the sensor of german_low_30_drift and without drift."""
+    cases = Path(__file__).resolve().parents[2] / 'config' / 'cases'
+    out: dict[str, Any] = {}
+    for name in ('german_low_30', 'german_low_30_drift'):
+        scenario = load_scenario(cases / f'{name}.yaml')
+        scenario = replace(scenario, run=replace(scenario.run, distance_m=1000.0))
+        out[name] = (scenario, scenario.simulate())
+    return out
+
+
+def _score(scenario: Scenario, record: RunRecord, **changes: Any) -> dict[str, Any]:
+    p = KalmanParams.from_parts(
+        vehicle=scenario.vehicle,
+        speed_m_s=scenario.run.speed_m_s,
+        spacing_m=scenario.estimator_params().spacing_m,
+        sensor=scenario.sensor,
+        estimate_conicity=False,
+        **changes,
+    )
+    result = kalman_smooth(p, record.measured[:, 0], record.measured[:, 1])
+    steady = record.s_m >= 50.0
+    truth = record.rails.alignment_m[steady]
+    error = result.alignment_m[steady] - truth
+    return {
+        'result': result,
+        'D1': band_metrics(
+            truth, result.alignment_m[steady], p.spacing_m, BANDS['D1'], VerdictRule()
+        )['nrmse'],
+        'D2': band_metrics(
+            truth, result.alignment_m[steady], p.spacing_m, BANDS['D2'], VerdictRule()
+        )['nrmse'],
+        'coverage': float(np.mean(np.abs(error) <= 2 * result.alignment_std_m[steady])),
+        'nis': nis_consistency(result.nis[steady]),
+    }
+
+
+def test_the_smoother_copes_with_realistic_drift_when_it_models_it(
+    drift_runs: dict[str, Any],
+) -> None:
+    clean = _score(*drift_runs['german_low_30'])
+    scenario, record = drift_runs['german_low_30_drift']
+    modelled = _score(scenario, record)
+    ignored = _score(scenario, record, sensor_drift=False)
+    # measured: no drift D1 0.051, D2 0.008; modelled 0.056, 0.024; ignored 0.161, 0.115
+    assert modelled['D1'] <= clean['D1'] + 0.015
+    assert modelled['D2'] <= clean['D2'] + 0.025
+    assert ignored['D1'] >= 2.5 * modelled['D1']
+    assert ignored['D2'] >= 4.0 * modelled['D2']
+    # never over-confident with the model (1.00: σ holds the prior's long-wavelength track
+    # content, which b_y hides and this track lacks), badly so without it (0.07)
+    assert modelled['coverage'] >= 0.95
+    assert ignored['coverage'] < 0.3
+    assert clean['coverage'] == pytest.approx(0.95, abs=0.04)
+    assert modelled['nis'].consistent
+    assert not ignored['nis'].consistent
+    # the lateral bias state follows the sensor's true drift
+    true_drift = scenario.sensor.drift(record.s_m.size, scenario.run.period_ns * 1e-9)[:, 0]
+    found = modelled['result'].lateral_bias_m
+    steady = record.s_m >= 50.0
+    assert np.std((found - true_drift)[steady]) < 0.5 * np.std(true_drift[steady])
+
+
+def test_odometry_error_changes_labels_not_estimates(drift_runs: dict[str, Any]) -> None:
+    scenario, record = drift_runs['german_low_30_drift']
+    assert np.all(np.diff(record.odometry_s_m) > 0)
+    p = params(scenario, lag_samples=8, estimate_conicity=False)
+    n = 400
+    streams = []
+    for s in (record.s_m, record.odometry_s_m):
+        estimator = KalmanEstimator(p)
+        out = []
+        for k in range(n):
+            sample = (float(record.measured[k, 0]), float(record.measured[k, 1]), 0.0)
+            out += estimator.push(int(record.stamps_ns[k]), float(s[k]), *sample)
+        streams.append(out + estimator.flush())
+    true_s, measured_s = streams
+    assert [e.alignment_m for e in true_s] == [e.alignment_m for e in measured_s]
+    assert [e.stamp_ns for e in measured_s] == record.stamps_ns[:n].tolist()  # truth's clock
+    assert [e.s_m for e in measured_s] == record.odometry_s_m[:n].tolist()
