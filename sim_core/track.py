@@ -5,7 +5,7 @@ gauge/2``, lateral deviations of each rail's gauge point from its design positio
 """
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
@@ -19,21 +19,21 @@ __all__ = ['RailGeometry', 'SinusoidalTrack', 'TrackModel']
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class RailGeometry:
-    """Lateral rail geometry sampled along s, each array of shape (n,) in metres."""
+    """Lateral rail geometry sampled along s, each array of shape (n,) in metres.
+
+    ``left_m`` and ``right_m``, the lateral deviations of each rail's gauge point, are computed
+    once from alignment and gauge (read sample by sample by the publishers).
+    """
 
     alignment_m: NDArray[np.float64]
     gauge_m: NDArray[np.float64]
     level_m: NDArray[np.float64]
+    left_m: NDArray[np.float64] = field(init=False)
+    right_m: NDArray[np.float64] = field(init=False)
 
-    @property
-    def left_m(self) -> NDArray[np.float64]:
-        """Lateral deviation of the left rail's gauge point [m]."""
-        return self.alignment_m + 0.5 * self.gauge_m
-
-    @property
-    def right_m(self) -> NDArray[np.float64]:
-        """Lateral deviation of the right rail's gauge point [m]."""
-        return self.alignment_m - 0.5 * self.gauge_m
+    def __post_init__(self) -> None:
+        object.__setattr__(self, 'left_m', self.alignment_m + 0.5 * self.gauge_m)
+        object.__setattr__(self, 'right_m', self.alignment_m - 0.5 * self.gauge_m)
 
 
 class TrackModel(Protocol):

@@ -4,6 +4,8 @@ It calls the same core functions in the same order as the three nodes do, and wr
 run folder, so every tool reads both kinds of run. Without a bag (``bag=False``, what a study's
 tasks use: their bags would be deleted unread) the same messages are gathered in memory into the
 :class:`~bags.RunBag` the report is computed from, so the report is the same, minus the disk.
+Without the live estimator as well (``live=False``) the report computes every method, the live
+one included, from the recorded measurement, as it does for the others.
 """
 
 import math
@@ -52,21 +54,28 @@ def diagnostics_every(scenario: Scenario) -> int:
 
 
 def run_offline(
-    scenario: Scenario, output_dir: Path, plots: bool = True, bag: bool = True
+    scenario: Scenario,
+    output_dir: Path,
+    plots: bool = True,
+    bag: bool = True,
+    live: bool = True,
 ) -> tuple[Path, dict[str, Any]]:
     """Run the scenario in-process; return the run folder and its report (figures optional).
 
-    With ``bag=False`` the folder holds scenario.yaml and the report only.
+    With ``bag=False`` the folder holds scenario.yaml and the report only; ``live=False`` (only
+    without a bag) skips the live estimator.
     """
     folder = prepare_run_folder(output_dir, scenario)
     record = scenario.simulate()
     if bag:
         run_bag = _recorded_run(scenario, record, folder)
     else:
-        run_bag = memory_run_bag(scenario, record, live_estimates(scenario, record))
-    report = write_report(
-        folder, run_bag, scenario, count_losses(run_bag.stamps_ns, scenario), plots=plots
-    )
+        estimates = live_estimates(scenario, record) if live else None
+        run_bag = memory_run_bag(scenario, record, estimates)
+    losses = count_losses(run_bag.stamps_ns, scenario)
+    if not live:
+        del losses[ESTIMATE.name]  # not lost: never estimated live
+    report = write_report(folder, run_bag, scenario, losses, plots=plots)
     return folder, report
 
 
@@ -97,8 +106,11 @@ def _series(records: list[Joints]) -> JointSeries:
     )
 
 
-def memory_run_bag(scenario: Scenario, record: RunRecord, estimates: list[Joints]) -> RunBag:
-    """The RunBag a recorded run would read back (without the diagnostics), from memory."""
+def memory_run_bag(
+    scenario: Scenario, record: RunRecord, estimates: list[Joints] | None
+) -> RunBag:
+    """The RunBag a recorded run would read back (without the diagnostics), from memory;
+    ``estimates`` None: a run without the live estimator (no track/estimate topic)."""
     steps = [step_records(record, k) for k in range(record.params.samples)]
     stamps = [int(stamp) for stamp in record.stamps_ns]
     joints = {
@@ -106,23 +118,20 @@ def memory_run_bag(scenario: Scenario, record: RunRecord, estimates: list[Joints
         STATE.name: _series([step[2] for step in steps]),
         TRUTH.name: _series([step[3] for step in steps]),
     }
-    if estimates:
-        joints[ESTIMATE.name] = _series(estimates)
+    topics = {topic.name: stamps for topic in (CLOCK, MEASUREMENT, ODOMETRY, STATE, TRUTH)}
+    if estimates is not None:
+        topics[ESTIMATE.name] = [e.stamp_ns for e in estimates]
+        if estimates:
+            joints[ESTIMATE.name] = _series(estimates)
     return RunBag(
-        stamps_ns={
-            **{topic.name: stamps for topic in (CLOCK, MEASUREMENT, ODOMETRY, STATE, TRUTH)},
-            ESTIMATE.name: [e.stamp_ns for e in estimates],
-        },
+        stamps_ns=topics,
         joints=joints,
         odometry_stamps_ns=np.asarray(record.stamps_ns, dtype=np.int64),
         odometry_s_m=np.array([step[1].s_m for step in steps], dtype=np.float64),
         odometry_speed_m_s=np.array([step[1].speed_m_s for step in steps], dtype=np.float64),
         diagnostics=[],
         custom_data={'vmv/scenario': scenario_to_yaml(scenario)},
-        message_counts={
-            **{topic.name: len(stamps) for topic in (CLOCK, MEASUREMENT, ODOMETRY, STATE, TRUTH)},
-            ESTIMATE.name: len(estimates),
-        },
+        message_counts={topic: len(values) for topic, values in topics.items()},
     )
 
 

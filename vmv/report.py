@@ -87,6 +87,20 @@ def _whole_cycles(s_m: NDArray[np.float64], wavelength_m: float | None) -> NDArr
 _ESTIMATOR_MARGIN_M = 150.0
 
 
+def _published(bag: RunBag, grid_ns: NDArray[np.int64]) -> BatchEstimate | None:
+    """The live estimator's track/estimate on the grid; None for a run recorded without one."""
+    if ESTIMATE.name not in bag.stamps_ns:
+        return None
+    names = bag.joints[ESTIMATE.name].names if ESTIMATE.name in bag.joints else ()
+    return BatchEstimate(
+        alignment_m=_on_grid(bag, ESTIMATE.name, 'alignment', grid_ns),
+        level_m=_on_grid(bag, ESTIMATE.name, 'level', grid_ns),
+        alignment_std_m=_on_grid(bag, ESTIMATE.name, 'alignment_std', grid_ns)
+        if 'alignment_std' in names
+        else None,
+    )
+
+
 def _padded(result: BatchEstimate, first: int) -> BatchEstimate:
     """``result`` of the record from sample ``first`` on, with NaN before it."""
     if first == 0:
@@ -215,14 +229,7 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
     level = _on_grid(bag, TRUTH.name, 'level', grid)[steady]
     rule = VerdictRule()
     live = scenario.estimator.method
-    estimate_names = bag.joints[ESTIMATE.name].names if ESTIMATE.name in bag.joints else ()
-    published = BatchEstimate(
-        alignment_m=_on_grid(bag, ESTIMATE.name, 'alignment', grid),
-        level_m=_on_grid(bag, ESTIMATE.name, 'level', grid),
-        alignment_std_m=_on_grid(bag, ESTIMATE.name, 'alignment_std', grid)
-        if 'alignment_std' in estimate_names
-        else None,
-    )
+    published = _published(bag, grid)
     track = scenario.track
     forcing = _forcing(scenario)
     cycles = {
@@ -237,7 +244,7 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
     }
     estimators: dict[str, Any] = {}
     for method in sorted(METHOD_NAMES, key=lambda m: m != live):
-        if method == live:
+        if method == live and published is not None:
             result, source = published, ESTIMATE.name
         else:
             result = _padded(

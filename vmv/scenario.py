@@ -396,12 +396,20 @@ def _flatten(tree: dict[str, Any], prefix: str = '') -> dict[str, Any]:
 
 
 def load_scenario(path: Path) -> Scenario:
-    """Read and validate a scenario (ROS 2 params) file; node sections are merged over ``/**``."""
+    """Read and validate a scenario (ROS 2 params) file; node sections are merged over ``/**``.
+
+    A relative ``half_car_contact_table`` is relative to the scenario file.
+    """
     try:
         text = Path(path).read_text()
     except OSError as error:
         raise ScenarioError(f'cannot read scenario {path}: {error.strerror}') from error
-    return parse_scenario(text, str(path))
+    scenario = parse_scenario(text, str(path))
+    table = scenario.half_car_contact_table
+    if table and not Path(table).is_absolute():
+        table = str((Path(path).parent / table).resolve())
+        scenario = dataclasses.replace(scenario, half_car_contact_table=table)
+    return scenario
 
 
 def parse_scenario(text: str, path: str = '<scenario>') -> Scenario:

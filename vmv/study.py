@@ -14,6 +14,9 @@ study:
       - {label: gauge, track.gauge_wavelength_m: $wavelength_m, track.alignment_amplitude_m: 0.0}
 ```
 
+A case value ``$name`` takes the named axis' value, ``2*$name`` twice it (a gauge variation whose
+left rail moves by the amplitude, as in seed 002, has a gauge amplitude of twice that).
+
 Unknown keys and malformed files are refused before anything runs; a point of the grid whose
 scenario is non-physical becomes a failed task with the reason. A task's identity is the hash of
 its complete parameter set, so a study can be resumed and identical tasks run once.
@@ -22,6 +25,7 @@ its complete parameter set, so a study can be resumed and identical tasks run on
 import hashlib
 import itertools
 import json
+import re
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -78,12 +82,26 @@ class Study:
     maps: MapSpec | None = None
 
 
+_REFERENCE = re.compile(r'^(?:(?P<factor>[0-9.eE+-]+)\*)?\$(?P<name>\w+)$')
+
+
 def _resolve(value: Any, named: dict[str, Any], where: str) -> Any:
-    if isinstance(value, str) and value.startswith('$'):
-        if value[1:] not in named:
-            raise ScenarioError(f'{where}: {value} names no axis; known: {sorted(named)}')
-        return named[value[1:]]
-    return value
+    """``$axis`` is the axis' value, ``<number>*$axis`` that value scaled."""
+    if not isinstance(value, str) or '$' not in value:
+        return value
+    match = _REFERENCE.match(value)
+    if match is None:
+        raise ScenarioError(f'{where}: {value!r} is neither $axis nor <number>*$axis')
+    name = match['name']
+    if name not in named:
+        raise ScenarioError(f'{where}: ${name} names no axis; known: {sorted(named)}')
+    if match['factor'] is None:
+        return named[name]
+    try:
+        factor = float(match['factor'])
+    except ValueError:
+        raise ScenarioError(f'{where}: {value!r}: {match["factor"]!r} is not a number') from None
+    return factor * named[name]
 
 
 def _expand(axes: dict[str, list[Any]], mode: str) -> list[dict[str, Any]]:

@@ -51,7 +51,7 @@ def run_task(task: Task) -> dict[str, Any]:
     start = time.perf_counter()
     scratch = Path(tempfile.mkdtemp(prefix='vmv-task-'))
     try:
-        _, report = run_offline(task.scenario(), scratch, plots=False, bag=False)
+        _, report = run_offline(task.scenario(), scratch, plots=False, bag=False, live=False)
         row |= {'status': 'ok', 'error': ''} | flatten_report(report)
     except Exception as error:  # a task's failure is data: the study goes on
         last = traceback.extract_tb(error.__traceback__)[-1]

@@ -183,3 +183,21 @@ def test_the_transient_is_left_out_of_the_evaluation(
     flat['comparator.transient_s'] = 19.0  # leaves 30 m, too short to evaluate
     with pytest.raises(PipelineError, match='after the run-in and the transient'):
         run_offline(scenario_from_flat(flat), tmp_path, plots=False, bag=False)
+
+
+def test_without_the_live_estimator_every_method_is_recomputed(
+    offline_run: tuple[Path, dict[str, Any]], tmp_path: Path
+) -> None:
+    folder, report = offline_run
+    scenario = load_scenario(folder / 'scenario.yaml')
+    _, quick = run_offline(scenario, tmp_path, plots=False, bag=False, live=False)
+    live = scenario.estimator.method
+    assert quick['estimators'][live]['source'].startswith('recomputed')
+    assert quick['dropped'] == 0
+    assert '/track/estimate' not in quick['topics']
+    # the streaming kinematic estimator equals its batch form: the same metrics
+    for band, metrics in report['estimators'][live]['alignment']['bands'].items():
+        recomputed = quick['estimators'][live]['alignment']['bands'][band]
+        assert recomputed['verdict'] == metrics['verdict']
+        if metrics['nrmse'] is not None:
+            assert recomputed['nrmse'] == pytest.approx(metrics['nrmse'], rel=1e-6, abs=1e-12)

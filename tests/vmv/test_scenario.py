@@ -79,3 +79,14 @@ def test_malformed_files_are_rejected_with_the_file_name(
     with pytest.raises(ScenarioError, match=match) as info:
         load_scenario(path)
     assert str(path) in str(info.value)
+
+
+def test_a_relative_contact_table_is_relative_to_the_scenario_file(tmp_path: Path) -> None:
+    folder = tmp_path / 'cases'
+    folder.mkdir()
+    (folder / 'car.yaml').write_text(
+        '/**:\n  ros__parameters:\n    vehicle_model: half_car\n'
+        '    half_car_contact_table: ../tables/rsgeo.dat\n'
+    )
+    scenario = load_scenario(folder / 'car.yaml')
+    assert scenario.half_car_contact_table == str((tmp_path / 'tables' / 'rsgeo.dat').resolve())

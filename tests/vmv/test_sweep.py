@@ -64,6 +64,10 @@ def test_ci_study_runs_records_failures_writes_maps_and_resumes(tmp_path: Path) 
         ('study: {axes: {k: [{track.alignment_wavelength_m: $nope}]}}', r'\$nope names no axis'),
         ('study: {mode: list, axes: {a: [1, 2], b: [1]}}', 'axes of equal length'),
         ('study: {axes: {a: [1]}, maps: {x: a, y: b}}', "maps names 'b', which is not an axis"),
+        (
+            'study: {axes: {a: [1.0], k: [{track.gauge_amplitude_m: two*$a}]}}',
+            r"'two\*\$a' is neither \$axis nor <number>\*\$axis",
+        ),
     ],
 )
 def test_bad_study_files_are_refused(tmp_path: Path, text: str, match: str) -> None:
@@ -71,3 +75,22 @@ def test_bad_study_files_are_refused(tmp_path: Path, text: str, match: str) -> N
     path.write_text(text)
     with pytest.raises(ScenarioError, match=match):
         load_study(path)
+
+
+def test_case_values_reference_and_scale_axes(tmp_path: Path) -> None:
+    path = tmp_path / 'study.yaml'
+    path.write_text(
+        'study:\n'
+        '  axes:\n'
+        '    amplitude_m: [0.001, 0.003]\n'
+        '    kind:\n'
+        '      - {label: gauge, track.gauge_amplitude_m: 2*$amplitude_m,\n'
+        '         track.alignment_amplitude_m: 0.0}\n'
+    )
+    tasks = load_study(path).tasks
+    # the left rail moves by the amplitude: the gauge varies by twice it
+    assert [t.flat['track.gauge_amplitude_m'] for t in tasks] == [0.002, 0.006]
+    assert [t.labels for t in tasks] == [
+        {'amplitude_m': 0.001, 'kind': 'gauge'},
+        {'amplitude_m': 0.003, 'kind': 'gauge'},
+    ]

@@ -1,0 +1,32 @@
+# Seed 002's vehicle driving the pipeline: the half car on a Cooperrider bogie (DYTSI parameters,
+# REFERENCE.md §4) on DTU's RSGEO 1:40 contact table, read from the shared data folder (relative
+# to this file; never copied), at 30 m/s over the centreline case of Fig. 4 (10 m, 2.5 mm).
+# The axle sensor is slightly noisy. `vmv run --offline config/cases/true_christiansen_pipeline.yaml`
+# This is the base of the seed-002 study (config/studies/true_christiansen.yaml).
+/**:
+  ros__parameters:
+    scenario: true_christiansen_pipeline
+    vehicle_model: half_car
+    half_car_contact_table: ../../../shared/data/dtu-rsgeo/RSGEO_1o40.dat
+    run:
+      speed_m_s: 30.0
+      distance_m: 2100.0
+      spacing_m: 0.25
+    track:
+      alignment_wavelength_m: 10.0
+      alignment_amplitude_m: 0.0025
+      gauge_amplitude_m: 0.0
+      level_amplitude_m: 0.0
+      run_in_m: 40.0
+    half_car:
+      creep_law: shen_hedrick_elkins
+      friction_coefficient: 0.15
+    sensor:
+      lateral_noise_std_m: 0.00005
+      yaw_noise_std_rad: 0.000005
+      seed: 1
+    estimator:
+      method: kinematic
+    comparator:
+      output_dir: runs
+      transient_s: 20.0
