@@ -3,6 +3,7 @@
 from sim_core.corrugation import SinusoidalCorrugation, elastic_wheel_response, wheel_centre_path
 from sim_core.errors import ParameterError, SimulationError
 from sim_core.linear_wheelset import STATE_NAMES, LinearWheelset
+from sim_core.nonlinear_wheelset import NonlinearWheelset, NonlinearWheelsetParams
 from sim_core.response import ResponseClass, classify_response, zero_one_test
 from sim_core.rim import RimParameters
 from sim_core.rim_errors import RimError
@@ -19,6 +20,8 @@ __all__ = [
     'AxleSensor',
     'LinearWheelset',
     'MovingLoad',
+    'NonlinearWheelset',
+    'NonlinearWheelsetParams',
     'ParameterError',
     'RailGeometry',
     'ResponseClass',
