@@ -9,16 +9,24 @@ from inverse.kinematic import (
     TrackEstimate,
     estimate_batch,
 )
+from inverse.nonlinear import InversionOptions, invert_window
+from inverse.nonlinear_verdict import InversionError, InversionResult
+from inverse.nonlinear_window import AxleMeasurement
 
 __all__ = [
     'METHODS',
+    'AxleMeasurement',
     'CentredFir',
     'EstimatorError',
     'EstimatorParams',
+    'InversionError',
+    'InversionOptions',
+    'InversionResult',
     'KinematicEstimator',
     'LowPassDesign',
     'MetricsError',
     'TrackEstimate',
     'apply_centred',
     'estimate_batch',
+    'invert_window',
 ]

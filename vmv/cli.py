@@ -20,6 +20,7 @@ _TOOLS: tuple[str, ...] = (
     'vmv.bag_cli',
     'vmv.kinematic_cli',
     'vmv.stability_cli',
+    'vmv.invert_cli',
 )
 
 
