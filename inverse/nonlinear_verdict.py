@@ -9,8 +9,10 @@ Uncertainty (Gauss–Newton, Press et al., Numerical Recipes, 3rd ed., §15.5 an
     Σ = (JᵀJ)⁻¹ = V S⁻² Vᵀ,    J = U S Vᵀ,    σ_k = sqrt(Σ_kk)
 
 with J = ∂r/∂p at the solution. A singular value below ``RCOND`` s_max is a direction the data do
-not constrain: every parameter with a component along it gets σ_k = ∞. A parameter with
-σ_k > ``max_std_m`` is *not determined* by the measurement.
+not constrain: every parameter with a component along it gets σ_k = ∞. An amplitude with
+σ_k > ``max_std_m`` (λ: σ_λ > ``max_wavelength_std`` λ) is *not determined* by the measurement.
+The σ are local (linearised): on a flat valley of C they only say that the data do not fix the
+parameter, not how far the valley reaches; the multi-start alternatives show that.
 
 Acceptable solutions: the joint confidence region of all P parameters at level 1 - α is
 {p : 2(C(p) - C*) ≤ Δ}, Δ = F⁻¹_{χ²(P)}(1 - α) (Numerical Recipes eq. 15.6.5, Wilks' theorem),
@@ -19,7 +21,9 @@ so a solution j is *as good as the best within the noise* if
     2 (C_j - C*) ≤ Δ.                                                        (1)
 
 The wavelength is one of the P parameters, so fits started from different candidate
-wavelengths are points of one model and (1) compares them all. The best fit itself is *consistent with the noise* if 2C* ≤ F⁻¹_{χ²(N-P)}(1 - α).
+wavelengths are points of one model and (1) compares them all. The best fit itself is
+*consistent with the noise* if 2C* ≤ F⁻¹_{χ²(N-P)}(1 - α); if not, no track of the family
+explains the measurement (another wavelength content, another attractor) and the σ are optimistic.
 
 Distinct solutions: j and l are the same solution unless some parameter differs by more than
 both a physical tolerance and three standard deviations,
