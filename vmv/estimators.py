@@ -106,21 +106,26 @@ def _half_car_models(params: Any, table: str) -> tuple[Any, ConicityCurve, Linea
 
 
 def _is_half_car(scenario: Any) -> bool:
-    return getattr(scenario, 'vehicle_model', 'linear_wheelset') == 'half_car'
+    """True for the vehicles on the half car's contact table (the half car, its wheelset)."""
+    return getattr(scenario, 'vehicle_model', 'linear_wheelset') in (
+        'half_car',
+        'nonlinear_wheelset',
+    )
 
 
 def _linear_model(scenario: Any) -> LinearWheelset | LinearVehicleModel:
-    """The Wiener estimator's vehicle: the linear wheelset or the linearised half car."""
-    if _is_half_car(scenario):
+    """The Wiener estimator's vehicle: the linear wheelset, the linearised half car, or for the
+    nonlinear single wheelset (frame held on the centreline) its equivalent linear wheelset."""
+    if getattr(scenario, 'vehicle_model', '') == 'half_car':
         response: LinearVehicleModel = _half_car_models(
             scenario.half_car, scenario.half_car_contact_table
         )[0]
         return response
-    vehicle: LinearWheelset = scenario.vehicle
-    return vehicle
+    return equivalent_wheelset(scenario)
 
 
-def _kalman_vehicle(scenario: Any) -> LinearWheelset:
+def equivalent_wheelset(scenario: Any) -> LinearWheelset:
+    """The linear wheelset of the scenario, or the half car's equivalent one (at 1 mm)."""
     if _is_half_car(scenario):
         equivalent: LinearWheelset = _half_car_models(
             scenario.half_car, scenario.half_car_contact_table
@@ -147,7 +152,7 @@ def kinematic_model(scenario: Any, method: str) -> tuple[EstimatorParams, Conici
 
 def _kalman_params(scenario: Any, lag_samples: int) -> KalmanParams:
     return KalmanParams.from_parts(
-        vehicle=_kalman_vehicle(scenario),
+        vehicle=equivalent_wheelset(scenario),
         speed_m_s=scenario.run.speed_m_s,
         spacing_m=scenario.estimator_params('kinematic').spacing_m,
         sensor=scenario.sensor,

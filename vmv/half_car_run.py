@@ -29,7 +29,7 @@ from sim_core.profiles import rail_60e1, wheel_s1002
 from sim_core.stability import linear_critical_speed
 from vmv.errors import ScenarioError
 
-__all__ = ['half_car_model', 'simulate_half_car']
+__all__ = ['half_car_critical_speed_m_s', 'half_car_model', 'simulate_half_car']
 
 _COLUMNS = [
     STATE_NAMES.index(name)
@@ -57,6 +57,11 @@ def _model(params: HalfCarParams, table: str) -> HalfCarModel:
     else:
         contact = contact_from_geometry(build_contact_geometry(wheel_s1002(), rail_60e1()), params)
     return HalfCarModel.build(params, contact)
+
+
+def half_car_critical_speed_m_s(scenario: 'Scenario') -> float:  # type: ignore[name-defined]  # noqa: F821
+    """Linear (Hopf) critical speed of the scenario's half car [m/s]; inf if none below 250."""
+    return _critical_speed_m_s(scenario.half_car, scenario.half_car_contact_table)
 
 
 @lru_cache(maxsize=8)
@@ -101,9 +106,12 @@ def simulate_half_car(scenario: 'Scenario') -> RunRecord:  # type: ignore[name-d
             axis=1,
         ),
         contact_force_ratio=q_force.sum(axis=1) / q_force[0].sum(),
-        critical_speed_m_s=_critical_speed_m_s(scenario.half_car, scenario.half_car_contact_table),
+        critical_speed_m_s=half_car_critical_speed_m_s(scenario),
     )
-    measured, vertical_measured = scenario.sensor.measure(states, vertical_states)
+    measured, vertical_measured = scenario.sensor.measure(
+        states, vertical_states, step_s=run.period_ns * 1e-9
+    )
+    measured_s_m, measured_speed_m_s = scenario.sensor.odometry(s_m, run.speed_m_s)
     return RunRecord(
         params=run,
         stamps_ns=stamps_ns,
@@ -114,4 +122,6 @@ def simulate_half_car(scenario: 'Scenario') -> RunRecord:  # type: ignore[name-d
         vertical_measured=vertical_measured,
         rails=rails,
         health=health,
+        measured_s_m=measured_s_m,
+        measured_speed_m_s=measured_speed_m_s,
     )

@@ -20,7 +20,13 @@ from inverse.metrics import (
 )
 from sim_core.response import classify_response
 from vmv.errors import PipelineError
-from vmv.estimators import METHOD_NAMES, BatchEstimate, batch_estimate, nis_health
+from vmv.estimators import (
+    METHOD_NAMES,
+    BatchEstimate,
+    batch_estimate,
+    equivalent_wheelset,
+    nis_health,
+)
 from vmv.scenario import Scenario
 
 __all__ = ['build_report', 'count_losses', 'loss_summary', 'report_markdown', 'write_report']
@@ -85,6 +91,21 @@ def _whole_cycles(s_m: NDArray[np.float64], wavelength_m: float | None) -> NDArr
 #: Record the recomputed estimators see before the evaluated part: their start-up (filter
 #: convergence, FIR and padding edges) is over within it, so a long transient costs no estimation.
 _ESTIMATOR_MARGIN_M = 150.0
+
+
+def _vehicle_speeds(scenario: Scenario) -> dict[str, float]:
+    """Kinematic wavelength of the (equivalent) wheelset and the vehicle's critical speed."""
+    wheelset = equivalent_wheelset(scenario)
+    if scenario.vehicle_model == 'half_car':
+        from vmv.half_car_run import half_car_critical_speed_m_s  # numba only when it is needed
+
+        critical = half_car_critical_speed_m_s(scenario)
+    else:
+        critical = wheelset.critical_speed_m_s()
+    return {
+        'kinematic_wavelength_m': wheelset.kinematic_wavelength_m,
+        'critical_speed_m_s': critical,
+    }
 
 
 def _published(bag: RunBag, grid_ns: NDArray[np.int64]) -> BatchEstimate | None:
@@ -319,8 +340,8 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
         'samples': run.samples,
         **loss_summary(losses),
         'evaluated_from_m': float(s_m[steady][0]),
-        'kinematic_wavelength_m': scenario.vehicle.kinematic_wavelength_m,
-        'critical_speed_m_s': scenario.vehicle.critical_speed_m_s(),
+        'vehicle_model': scenario.vehicle_model,
+        **_vehicle_speeds(scenario),
         'response': response,
         'estimators': estimators,
         'verdict_rule': rule.describe(),

@@ -45,7 +45,7 @@ __all__ = [
 ]
 
 _TRACK_MODELS = ('sinusoidal', 'random')
-_VEHICLE_MODELS = ('linear_wheelset', 'half_car')
+_VEHICLE_MODELS = ('linear_wheelset', 'nonlinear_wheelset', 'half_car')
 _NAME = re.compile(r'^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$')
 #: Parameters every rclpy node has; a params file may set them.
 _ROS_BUILTINS = {'use_sim_time'}
@@ -156,7 +156,8 @@ _DESCRIPTIONS = {
     'scenario': 'name of the run; the run folder is <comparator.output_dir>/<scenario>',
     'track_model': 'sinusoidal (section track) | random (section random_track: spectra of '
     'REFERENCE.md §7)',
-    'vehicle_model': 'linear_wheelset (sections vehicle, vertical) | half_car (section half_car: '
+    'vehicle_model': 'linear_wheelset (sections vehicle, vertical) | nonlinear_wheelset (the '
+    'leading wheelset of section half_car on its contact table) | half_car (section half_car: '
     "seed 002's Cooperrider bogie under half a car)",
     'half_car_contact_table': 'RSGEO contact table file for the half car (empty: S1002 on 60E1 '
     'at 1:40 from the project profiles)',
@@ -304,6 +305,10 @@ class Scenario:
             from vmv.half_car_run import simulate_half_car  # numba only when it is needed
 
             return simulate_half_car(self)
+        if self.vehicle_model == 'nonlinear_wheelset':
+            from vmv.nonlinear_wheelset_run import simulate_nonlinear_wheelset
+
+            return simulate_nonlinear_wheelset(self)
         return simulate_run(
             self.run, self.track_input(), self.vehicle, self.sensor, self.vertical_wheelset()
         )

@@ -54,3 +54,19 @@ def test_level_is_refused_and_a_climb_stops_with_where() -> None:
     climbing = BASE | {'track.alignment_amplitude_m': 0.03, 'track.alignment_wavelength_m': 10.0}
     with pytest.raises(SimulationError, match=r'nonlinear wheelset: .* at s = .* m, t = '):
         simulate_nonlinear_wheelset(scenario_from_flat(climbing))
+
+
+def test_the_nonlinear_wheelset_drives_the_pipeline(tmp_path: Path) -> None:
+    from vmv.offline import run_offline
+
+    scenario = scenario_from_flat(
+        BASE | {'vehicle_model': 'nonlinear_wheelset', 'track.alignment_wavelength_m': 20.0}
+    )
+    _, report = run_offline(scenario, tmp_path, plots=False, bag=False)
+    assert report['vehicle_model'] == 'nonlinear_wheelset'
+    assert report['dropped'] == 0
+    assert report['response']['period_ratio'] == '1:1'
+    assert 0.0 < report['response']['gain'] < 10.0
+    # the estimators model the table's contact, not the linear wheelset's conicity 0.15
+    assert report['kinematic_wavelength_m'] > 2 * scenario.vehicle.kinematic_wavelength_m
+    assert set(report['estimators']) == {'raw', 'kinematic', 'wiener', 'kalman', 'kalman_rts'}
