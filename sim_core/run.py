@@ -16,7 +16,7 @@ from sim_core.errors import ParameterError
 from sim_core.linear_wheelset import LinearWheelset
 from sim_core.sensor import AxleSensor
 from sim_core.track import RailGeometry, TrackModel
-from sim_core.validate import positive
+from sim_core.validate import finite, positive
 from sim_core.vertical_wheelset import VerticalWheelset
 
 __all__ = ['RunParams', 'RunRecord', 'VehicleHealth', 'simulate_run']
@@ -24,18 +24,31 @@ __all__ = ['RunParams', 'RunRecord', 'VehicleHealth', 'simulate_run']
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class RunParams:
-    """Speed, length and sampling of a run."""
+    """Speed, length and sampling of a run, and the vehicle's lateral displacement at the start.
+
+    ``initial_lateral_m`` displaces every body of a nonlinear vehicle laterally at s = 0: a
+    perfect vehicle on a symmetric gauge variation stays exactly centred forever (the centred
+    motion is invariant under the mirror symmetry), while a real one is never exactly
+    symmetric, so a small offset lets an unstable centred motion give way as it would.
+    """
 
     speed_m_s: float = 30.0
     distance_m: float = 1200.0
     spacing_m: float = 0.25
     flange_clearance_m: float = 0.008
+    initial_lateral_m: float = 0.0
 
     def __post_init__(self) -> None:
         positive('speed_m_s', self.speed_m_s)
         positive('distance_m', self.distance_m)
         positive('spacing_m', self.spacing_m)
         positive('flange_clearance_m', self.flange_clearance_m)
+        finite('initial_lateral_m', self.initial_lateral_m)
+        if abs(self.initial_lateral_m) >= self.flange_clearance_m:
+            raise ParameterError(
+                f'initial_lateral_m must be within the flange clearance '
+                f'{self.flange_clearance_m!r} m, got {self.initial_lateral_m!r}'
+            )
         if self.speed_m_s > 200.0:
             raise ParameterError(f'speed_m_s must be <= 200 m/s, got {self.speed_m_s!r}')
         if self.spacing_m > 1.0:

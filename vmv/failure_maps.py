@@ -5,6 +5,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+from vmv.paper_cases import paper_table
 from vmv.study import MapSpec, Study
 
 __all__ = ['study_markdown', 'write_maps']
@@ -109,6 +110,8 @@ def study_markdown(
             }
             lines.append(f'| {r["task"]} | {labels} | {r["error"]} |')
         lines.append('')
+    if study.paper:
+        lines += ['## The paper beside the project', '', *paper_table(study.paper, rows), '']
     if maps:
         lines += ['## Failure maps', '']
         lines += [f'![{p.stem}](maps/{p.name})' for p in maps]

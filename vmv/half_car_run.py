@@ -44,6 +44,11 @@ _COLUMNS = [
 ]
 
 
+_LATERAL = [
+    STATE_NAMES.index(f'{body}/lateral') for body in ('wheelset_1', 'wheelset_2', 'frame', 'car')
+]
+
+
 def half_car_model(scenario: 'Scenario') -> HalfCarModel:  # type: ignore[name-defined]  # noqa: F821
     """The half car of the scenario on its contact (a RSGEO table file, or S1002 on 60E1 1:40)."""
     return _model(scenario.half_car, scenario.half_car_contact_table)
@@ -81,6 +86,7 @@ def simulate_half_car(scenario: 'Scenario') -> RunRecord:  # type: ignore[name-d
     run = scenario.run
     model = half_car_model(scenario)
     x0 = static_equilibrium(model, run.speed_m_s)
+    x0[_LATERAL] += run.initial_lateral_m  # every body: the suspension stays unstrained
     n = run.samples
     step_m = run.speed_m_s * run.period_ns * 1e-9
     result = simulate_fast(

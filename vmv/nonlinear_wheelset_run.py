@@ -43,7 +43,7 @@ def simulate_nonlinear_wheelset(scenario: 'Scenario') -> RunRecord:  # type: ign
     n = run.samples
     step_m = run.speed_m_s * run.period_ns * 1e-9
     result = simulate_fast(
-        model, track, speed_m_s=run.speed_m_s, distance_m=(n - 1) * step_m, x0=np.zeros(4),
+        model, track, speed_m_s=run.speed_m_s, distance_m=(n - 1) * step_m, x0=np.array([run.initial_lateral_m, 0.0, 0.0, 0.0]),
         spacing_m=step_m, rtol=1e-6, atol=1e-9,
     )  # fmt: skip
     if not result.completed or result.s_m.size < n:

@@ -167,6 +167,8 @@ _DESCRIPTIONS = {
     'run.distance_m': 'length of the run along the track [m]',
     'run.spacing_m': 'distance between samples [m]',
     'run.flange_clearance_m': 'lateral play before flange contact, centred wheelset [m]',
+    'run.initial_lateral_m': 'lateral displacement of every body of a nonlinear vehicle at the '
+    'start [m]: breaks the mirror symmetry a perfect vehicle keeps on a symmetric gauge variation',
     'pipeline.real_time_factor': 'simulated seconds per wall-clock second (0: unpaced)',
     'pipeline.min_subscribers': 'subscribers every simulator topic needs before the run starts',
     'pipeline.estimators': 'estimator nodes the simulator waits for (they add to the '
@@ -187,6 +189,7 @@ _RANGES: dict[str, tuple[float, float]] = {
     'run.distance_m': (0.0, 1e7),
     'run.spacing_m': (0.0, 1.0),
     'run.flange_clearance_m': (0.0, 0.05),
+    'run.initial_lateral_m': (-0.05, 0.05),
     'track.alignment_wavelength_m': (0.0, 1e4),
     'track.alignment_amplitude_m': (0.0, 0.05),
     'track.gauge_wavelength_m': (0.0, 1e4),
@@ -285,6 +288,11 @@ class Scenario:
         if self.track_model not in _TRACK_MODELS:
             raise ScenarioError(
                 f'track_model must be one of {list(_TRACK_MODELS)}, got {self.track_model!r}'
+            )
+        if self.vehicle_model == 'linear_wheelset' and self.run.initial_lateral_m != 0.0:
+            raise ScenarioError(
+                'run.initial_lateral_m applies to the nonlinear vehicles (the linear wheelset '
+                f'starts centred), got {self.run.initial_lateral_m!r} with linear_wheelset'
             )
         self.estimator_params()  # validates the estimator against the vehicle and grid
         self.vertical_wheelset()

@@ -34,11 +34,12 @@ from typing import Any
 import yaml
 
 from vmv.errors import ScenarioError
+from vmv.paper_cases import PaperCase, paper_cases
 from vmv.scenario import SCHEMA, Scenario, load_scenario, scenario_from_flat
 
 __all__ = ['MapSpec', 'Study', 'Task', 'load_study']
 
-_STUDY_KEYS = {'name', 'base', 'mode', 'overrides', 'axes', 'maps'}
+_STUDY_KEYS = {'name', 'base', 'mode', 'overrides', 'axes', 'maps', 'paper'}
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -80,6 +81,7 @@ class Study:
     name: str
     tasks: tuple[Task, ...]
     maps: MapSpec | None = None
+    paper: tuple[PaperCase, ...] = ()
 
 
 _REFERENCE = re.compile(r'^(?:(?P<factor>[0-9.eE+-]+)\*)?\$(?P<name>\w+)$')
@@ -184,4 +186,5 @@ def load_study(path: Path) -> Study:
         for column in (maps.x, maps.y, *maps.facets):
             if column not in axes:
                 raise ScenarioError(f'{path}: maps names {column!r}, which is not an axis')
-    return Study(name=name, tasks=tuple(tasks), maps=maps)
+    paper = paper_cases(spec['paper'], axes, str(path)) if 'paper' in spec else ()
+    return Study(name=name, tasks=tuple(tasks), maps=maps, paper=paper)

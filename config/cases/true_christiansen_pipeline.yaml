@@ -12,6 +12,7 @@
       speed_m_s: 30.0
       distance_m: 2100.0
       spacing_m: 0.25
+      initial_lateral_m: 0.0001  # a real vehicle is never exactly symmetric (run.initial_lateral_m)
     track:
       alignment_wavelength_m: 10.0
       alignment_amplitude_m: 0.0025

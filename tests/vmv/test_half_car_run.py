@@ -8,6 +8,7 @@ from sim_core import ParameterError
 from vmv import ScenarioError, scenario_from_flat
 from vmv.offline import run_offline
 
+TABLE = Path(__file__).resolve().parents[2].parent / 'shared/data/dtu-rsgeo/RSGEO_1o40.dat'
 BASE = {
     'scenario': 'half_car',
     'vehicle_model': 'half_car',
@@ -41,3 +42,25 @@ def test_half_car_parameters_are_validated_by_name() -> None:
         scenario_from_flat(BASE | {'half_car.wheelset_mass_kg': -1.0})
     with pytest.raises(ScenarioError, match='vehicle_model must be one of'):
         scenario_from_flat(BASE | {'vehicle_model': 'tram'})
+
+
+def test_an_initial_offset_lets_an_unstable_centred_motion_give_way(tmp_path: Path) -> None:
+    # On DTU's table the centred motion is unstable on this symmetric gauge variation (10 m,
+    # rails ±3 mm): a perfect vehicle leaves it only through rounding errors (1e-16 m, still
+    # micrometres after 300 m), a 0.1 mm offset grows into the 2:1 motion of seed 002's Fig. 6.
+    gauge = BASE | {
+        'half_car_contact_table': str(TABLE),
+        'run.distance_m': 300.0,
+        'track.alignment_amplitude_m': 0.0,
+        'track.gauge_wavelength_m': 10.0,
+        'track.gauge_amplitude_m': 0.006,
+        'comparator.transient_s': 3.0,
+    }
+    _, perfect = run_offline(scenario_from_flat(gauge), tmp_path, plots=False, bag=False)
+    assert perfect['response']['amplitude_m'] < 1e-4
+    offset = scenario_from_flat(gauge | {'run.initial_lateral_m': 1e-4})
+    _, real = run_offline(offset, tmp_path, plots=False, bag=False)
+    assert real['response']['period_ratio'] == '2:1'
+    assert real['response']['amplitude_m'] > 1e-3
+    with pytest.raises(ScenarioError, match='initial_lateral_m applies to the nonlinear'):
+        scenario_from_flat({'run.initial_lateral_m': 1e-4})

@@ -9,6 +9,7 @@ import pytest
 from vmv import ScenarioError
 from vmv.estimators import METHOD_NAMES
 from vmv.failure_maps import study_markdown, write_maps
+from vmv.paper_cases import paper_table
 from vmv.study import load_study
 from vmv.sweep import run_study, write_table
 
@@ -94,3 +95,31 @@ def test_case_values_reference_and_scale_axes(tmp_path: Path) -> None:
         {'amplitude_m': 0.001, 'kind': 'gauge'},
         {'amplitude_m': 0.003, 'kind': 'gauge'},
     ]
+
+
+def test_paper_cases_are_matched_to_tasks_and_judged(tmp_path: Path) -> None:
+    path = tmp_path / 'study.yaml'
+    path.write_text(
+        'study:\n'
+        '  axes: {wavelength_m: [5.0, 10.0], kind: [{label: gauge}]}\n'
+        '  paper:\n'
+        '    - {figure: 6, where: {wavelength_m: 5.0}, paper: twice the wavelength, expect: "2:1"}\n'
+        '    - {figure: 7c, where: {wavelength_m: 10.0}, paper: vanishes, expect: none}\n'
+    )
+    study = load_study(path)
+    rows = [
+        {'task': 0, 'wavelength_m': 5.0, 'kind': 'gauge', 'status': 'ok', 'error': '',
+         'response.period_ratio': '2:1', 'response.kind': 'periodic', 'response.gain': 0.0,
+         'response.phase_rad': 0.0, 'response.amplitude_m': 0.003, 'response.offset_m': 0.0},
+        {'task': 1, 'wavelength_m': 10.0, 'kind': 'gauge', 'status': 'failed',
+         'error': 'SimulationError: half car: flange climb at s = 488 m'},
+    ]  # fmt: skip
+    lines = paper_table(study.paper, rows)
+    assert any(
+        '| 6 |' in line and '**2:1**' in line and line.endswith('| yes |') for line in lines
+    )
+    assert any('| 7c |' in line and 'failed: SimulationError' in line for line in lines)
+    assert lines[-1] == 'Same type of motion as the paper in 1 of 2 judged rows.'
+    path.write_text('study:\n  axes: {a: [1]}\n  paper: [{figure: 1, where: {b: 2}, paper: x}]\n')
+    with pytest.raises(ScenarioError, match=r"paper\[0\].where names no axis: \['b'\]"):
+        load_study(path)
