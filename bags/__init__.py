@@ -1,6 +1,6 @@
 """rosbag2/MCAP writing and reading of vmv runs (rosbags and mcap only, no ROS)."""
 
-from bags.cdr import deserialize, diagnostics_cdr
+from bags.cdr import deserialize, diagnostics_cdr, parse_diagnostics
 from bags.errors import BagError
 from bags.fast_cdr import clock_cdr, joints_cdr, odometry_cdr, parse_joints, parse_odometry
 from bags.info import BagInfo, Grid, TopicInfo, bag_info, format_info
@@ -58,6 +58,7 @@ __all__ = [
     'format_info',
     'joints_cdr',
     'odometry_cdr',
+    'parse_diagnostics',
     'parse_joints',
     'parse_odometry',
     'raw_messages',

@@ -104,3 +104,22 @@ def diagnostics_cdr(stamp_ns: int, statuses: list[Status]) -> bytes:
 def deserialize(data: bytes | memoryview, msgtype: str) -> Any:
     """Message object of type ``msgtype`` from CDR bytes."""
     return typestore().deserialize_cdr(bytes(data), msgtype)
+
+
+def statuses_of(msg: Any) -> list[Status]:
+    """The statuses of a decoded diagnostic_msgs/DiagnosticArray."""
+    return [
+        Status(
+            name=s.name,
+            level=int(s.level),
+            message=s.message,
+            values={kv.key: kv.value for kv in s.values},
+            hardware_id=s.hardware_id,
+        )
+        for s in msg.status
+    ]
+
+
+def parse_diagnostics(data: bytes | memoryview) -> list[Status]:
+    """The statuses of a /diagnostics message in CDR (rare messages: the type store decodes)."""
+    return statuses_of(deserialize(data, DIAGNOSTICS.msgtype))

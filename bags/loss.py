@@ -79,6 +79,13 @@ class LossCounter:
         """True once every expected sample has arrived."""
         return len(self._seen) >= self._expected
 
+    def end_at(self, samples: int) -> None:
+        """The run ends after ``samples`` samples (its vehicle stopped): expect no more."""
+        if not 0 < samples <= self._expected:
+            raise BagError(f'samples must be in [1, {self._expected}], got {samples}')
+        self._expected = samples
+        self._seen = {k for k in self._seen if k < samples}
+
     def add(self, stamp_ns: int) -> None:
         """Account for one arrived message with stamp ``stamp_ns``."""
         self._received += 1

@@ -12,7 +12,7 @@ from numpy.typing import NDArray
 from rosbags.rosbag2 import Reader
 from rosbags.serde import SerdeError
 
-from bags.cdr import deserialize
+from bags.cdr import deserialize, statuses_of
 from bags.errors import BagError
 from bags.fast_cdr import parse_joints, parse_odometry
 from bags.loss import stamp_from_cdr
@@ -135,22 +135,7 @@ def read_run_bag(path: Path) -> RunBag:
         if types[topic] == 'sensor_msgs/msg/JointState'
     }
     odometry = decoded.get(ODOMETRY.name, [])
-    diagnostics = [
-        (
-            stamp,
-            [
-                Status(
-                    name=s.name,
-                    level=int(s.level),
-                    message=s.message,
-                    values={kv.key: kv.value for kv in s.values},
-                    hardware_id=s.hardware_id,
-                )
-                for s in msg.status
-            ],
-        )
-        for stamp, msg in decoded.get(DIAGNOSTICS.name, [])
-    ]
+    diagnostics = [(stamp, statuses_of(msg)) for stamp, msg in decoded.get(DIAGNOSTICS.name, [])]
     return RunBag(
         stamps_ns=stamps,
         joints=joints,

@@ -23,6 +23,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from bags import (
+    DIAGNOSTICS,
     ESTIMATE,
     GRID_TOPICS,
     TOPICS,
@@ -30,12 +31,14 @@ from bags import (
     LossCounter,
     Status,
     StatusLevel,
+    parse_diagnostics,
     read_run_bag,
     stamp_from_cdr,
 )
 from inverse import MetricsError
 from ros_nodes.convert import data_qos, declare_scenario, diagnostics_msg, estimate_qos, node_help
 from vmv.errors import PipelineError
+from vmv.messages import stopped_samples
 from vmv.report import loss_summary, write_report
 from vmv.run_folder import bag_path, prepare_run_folder
 from vmv.scenario import scenario_to_yaml
@@ -134,11 +137,21 @@ class ComparatorNode(Node):
             self.recorder.write(topic, data)
             if counter is not None:
                 counter.add(stamp_from_cdr(data))
+            elif topic == DIAGNOSTICS.name:
+                self._end_if_stopped(data)
             self.last_message_s = time.monotonic()
             if self.first_message_s is None:
                 self.first_message_s = self.last_message_s
 
         return record
+
+    def _end_if_stopped(self, data: bytes) -> None:
+        """A run whose vehicle stopped early ends at the simulator's last sample."""
+        samples = stopped_samples(parse_diagnostics(data))
+        if samples is not None:
+            for counter in self.counters.values():
+                counter.end_at(samples)
+            self.get_logger().error(f'the vehicle stopped after {samples} samples')
 
     @property
     def complete(self) -> bool:

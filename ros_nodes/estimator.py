@@ -17,10 +17,10 @@ from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from bags import joints_cdr, parse_joints, parse_odometry
+from bags import joints_cdr, parse_diagnostics, parse_joints, parse_odometry
 from ros_nodes.convert import data_qos, declare_scenario, diagnostics_msg, estimate_qos, node_help
 from vmv.estimators import streaming_estimator
-from vmv.messages import estimate_record, estimator_status
+from vmv.messages import estimate_record, estimator_status, stopped_samples
 
 __all__ = ['EstimatorNode', 'main']
 
@@ -48,6 +48,10 @@ class EstimatorNode(Node):
         self.create_subscription(
             OdometryMsg, 'vehicle/odometry', self._on_odometry, data_qos(), raw=True
         )
+        # a run whose vehicle stopped early (derailment...) ends at the simulator's last sample
+        self.create_subscription(
+            DiagnosticArray, '/diagnostics', self._on_diagnostics, data_qos(), raw=True
+        )
         self.get_logger().info(
             f'{self.scenario.estimator.method} estimator, delay {self.estimator.delay_m:.2f} m'
         )
@@ -66,6 +70,14 @@ class EstimatorNode(Node):
         odometry = parse_odometry(data)
         self._distances[odometry.stamp_ns] = odometry.s_m
         self._pair(odometry.stamp_ns)
+
+    def _on_diagnostics(self, data: bytes) -> None:
+        samples = stopped_samples(parse_diagnostics(data))
+        if samples is None:
+            return
+        self._last_stamp_ns = (samples - 1) * self.scenario.run.period_ns
+        if self._previous_ns is not None and self._previous_ns >= self._last_stamp_ns:
+            self.finish()
 
     def _pair(self, stamp: int) -> None:
         if stamp not in self._measurements or stamp not in self._distances:

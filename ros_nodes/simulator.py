@@ -79,7 +79,7 @@ class SimulatorNode(Node):
         self._truth.publish(joints_cdr(truth))
         self.published = k + 1
         every = diagnostics_every(self.scenario)
-        n = self.record.params.samples
+        n = self.record.samples
         if self.published % every == 0 or self.published == n:
             statuses = health_statuses(self.record, max(0, self.published - every), self.published)
             statuses.append(run_status(self.record, self.published))
@@ -93,7 +93,7 @@ class SimulatorNode(Node):
         ):
             return False
         rtf = self.scenario.pipeline.real_time_factor
-        n = self.record.params.samples
+        n = self.record.samples
         period_s = self.record.params.period_ns * 1e-9
         log.info(
             f'publishing {n} samples ({self.scenario.run.distance_m:g} m) at real-time '
@@ -105,6 +105,11 @@ class SimulatorNode(Node):
             self.publish_step(k)
             if (k + 1) * 10 // n > k * 10 // n:
                 log.info(f'progress {100 * (k + 1) // n:3d}% (s = {self.record.s_m[k]:.0f} m)')
+        if self.record.stopped:
+            log.error(
+                f'the vehicle stopped after {n} of {self.record.params.samples} samples: '
+                f'{self.record.stopped}'
+            )
         acked = all_acked(self.publishers_)
         wall = time.monotonic() - start
         log.info(

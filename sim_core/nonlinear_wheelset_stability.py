@@ -20,10 +20,10 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from sim_core.errors import ParameterError, SimulationError
+from sim_core.errors import SimulationError
 from sim_core.nonlinear_wheelset import NonlinearWheelset, reference_rhs
 from sim_core.nonlinear_wheelset_fast import simulate_fast
-from sim_core.stability import BifurcationBranch
+from sim_core.stability import BifurcationBranch, validate_ramp
 from sim_core.track import SinusoidalTrack
 from sim_core.validate import positive
 
@@ -106,13 +106,7 @@ def hunting_branch(
     ramps at ``ramp_m_s2`` (< 0) to ``end_speed_m_s``. The fold is the mean speed of the last
     hunting window and the first of three windows in a row below ``collapse_amplitude_m``.
     """
-    v0 = positive('start_speed_m_s', start_speed_m_s)
-    if not (math.isfinite(ramp_m_s2) and ramp_m_s2 < 0.0):
-        raise ParameterError(f'ramp_m_s2 must be < 0, got {ramp_m_s2!r}')
-    if not 0.0 < end_speed_m_s < v0:
-        raise ParameterError(
-            f'end_speed_m_s must be in (0, start_speed_m_s), got {end_speed_m_s!r}'
-        )
+    v0 = validate_ramp(start_speed_m_s, ramp_m_s2, end_speed_m_s)
     straight = SinusoidalTrack(alignment_amplitude_m=0.0, gauge_amplitude_m=0.0)
     kwargs = {'spacing_m': spacing_m, 'rtol': 1e-6, 'atol': 1e-9}
     settle = simulate_fast(

@@ -92,6 +92,9 @@ class RunRecord:
     measured arrays include sensor noise, bias and drift. ``measured_s_m`` and
     ``measured_speed_m_s`` (n,) are the odometry's distance and speed; None (a record built
     without them) means perfect odometry, see :attr:`odometry_s_m` and :attr:`odometry_speed_m_s`.
+    ``stopped`` says why and where the vehicle stopped before the end of the run (a flange
+    climb, a wheel lift, a derailment; '' when it ran to the end): the arrays then hold the
+    :attr:`samples` before the event, fewer than ``params.samples``.
     """
 
     params: RunParams
@@ -105,6 +108,12 @@ class RunRecord:
     health: VehicleHealth = field(repr=False)
     measured_s_m: NDArray[np.float64] | None = field(default=None, repr=False)
     measured_speed_m_s: NDArray[np.float64] | None = field(default=None, repr=False)
+    stopped: str = ''
+
+    @property
+    def samples(self) -> int:
+        """Samples in the record: the run's, or those before the event that stopped it."""
+        return int(self.stamps_ns.size)
 
     @property
     def odometry_s_m(self) -> NDArray[np.float64]:

@@ -41,6 +41,7 @@ __all__ = [
     'least_damped_mode',
     'linear_critical_speed',
     'linearise',
+    'validate_ramp',
 ]
 
 Array = NDArray[np.float64]
@@ -156,6 +157,18 @@ def _kicked(model: HalfCarModel, x: Array, kick_m: float) -> Array:
     return out
 
 
+def validate_ramp(start_speed_m_s: float, ramp_m_s2: float, end_speed_m_s: float) -> float:
+    """Check a ramp-down from ``start_speed_m_s`` at ``ramp_m_s2`` < 0 to ``end_speed_m_s``."""
+    v0 = positive('start_speed_m_s', start_speed_m_s)
+    if not (math.isfinite(ramp_m_s2) and ramp_m_s2 < 0.0):
+        raise ParameterError(f'ramp_m_s2 must be < 0, got {ramp_m_s2!r}')
+    if not 0.0 < end_speed_m_s < v0:
+        raise ParameterError(
+            f'end_speed_m_s must be in (0, start_speed_m_s), got {end_speed_m_s!r}'
+        )
+    return v0
+
+
 def hunting_branch(
     model: HalfCarModel,
     start_speed_m_s: float,
@@ -180,13 +193,7 @@ def hunting_branch(
     three windows. The collapse speed of the ramp is then refined by constant-speed holds of
     ``refine_hold_s`` (0: no refinement), see :func:`_refine_fold`.
     """
-    v0 = positive('start_speed_m_s', start_speed_m_s)
-    if not (math.isfinite(ramp_m_s2) and ramp_m_s2 < 0.0):
-        raise ParameterError(f'ramp_m_s2 must be < 0, got {ramp_m_s2!r}')
-    if not 0.0 < end_speed_m_s < v0:
-        raise ParameterError(
-            f'end_speed_m_s must be in (0, start_speed_m_s), got {end_speed_m_s!r}'
-        )
+    v0 = validate_ramp(start_speed_m_s, ramp_m_s2, end_speed_m_s)
     clearance = min(model.contact.climb_left_m, -model.contact.climb_right_m)
     x = _kicked(
         model, static_equilibrium(model, v0), 0.75 * clearance if kick_m is None else kick_m

@@ -51,12 +51,17 @@ def _headline(folder: Path, report: dict[str, Any]) -> str:
         f'  samples {report["samples"]}, dropped {report["dropped"]}, duplicated '
         f'{report["duplicated"]}, out of order {report["out_of_order"]}',
     ]
-    response = report['response']
-    if response.get('forcing'):
+    if report.get('stopped'):
         lines.append(
-            f'  wheelset response at {response["wavelength_m"]:g} m: period ratio '
-            f'{response["period_ratio"]}, gain {response["gain"]:.3f}, phase '
-            f'{math.degrees(response["phase_rad"]):.1f} deg'
+            f'  THE VEHICLE STOPPED after {report["samples"]} of {report["planned_samples"]} '
+            f'samples: {report["stopped"]}'
+        )
+    response = report['response']
+    if response.get('kind') is not None:
+        lines.append(
+            f'  wheelset response at {response["wavelength_m"]:g} m: '
+            f'{response["period_ratio"] or response["kind"]}, gain {response["gain"]:.3f}, '
+            f'phase {math.degrees(response["phase_rad"]):.1f} deg'
         )
     for method, entry in report['estimators'].items():
         for channel in ('alignment', 'level'):
@@ -167,7 +172,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     bag, scenario = _recorded_scenario(args.bag)
     folder = args.output or args.bag.resolve().parent
     folder.mkdir(parents=True, exist_ok=True)
-    report = write_report(folder, bag, scenario, count_losses(bag.stamps_ns, scenario))
+    report = write_report(folder, bag, scenario, count_losses(bag, scenario))
     print(_headline(folder, report))
     return 0
 
@@ -178,7 +183,7 @@ def _cmd_estimate(args: argparse.Namespace) -> int:
     from vmv.report import build_report, count_losses
 
     bag, scenario = _recorded_scenario(args.bag)
-    report = build_report(bag, scenario, count_losses(bag.stamps_ns, scenario))
+    report = build_report(bag, scenario, count_losses(bag, scenario))
     entry = report['estimators'][args.method]
     if args.json:
         print(json.dumps(entry))

@@ -12,6 +12,7 @@ from sim_core import RunRecord
 
 __all__ = [
     'ESTIMATE_JOINTS',
+    'RUN_STATUS',
     'STEP_TOPICS',
     'TRACK_JOINTS',
     'WHEELSET_JOINTS',
@@ -20,6 +21,7 @@ __all__ = [
     'health_statuses',
     'run_status',
     'step_records',
+    'stopped_samples',
 ]
 
 #: Joint names of the single instrumented wheelset (i = 1, the leading one).
@@ -137,19 +139,39 @@ def health_statuses(record: RunRecord, first: int, last: int) -> list[Status]:
     ]
 
 
+#: Status of the simulator's progress; ``samples`` is what it publishes in all.
+RUN_STATUS = 'vmv/simulator/run'
+
+
 def run_status(record: RunRecord, published: int) -> Status:
-    """Progress of the simulator: samples published out of the run's total."""
-    total = record.params.samples
+    """Progress of the simulator: samples published out of the record's total.
+
+    A run the vehicle stopped early (derailment, flange climb, wheel lift) ends with an ERROR
+    status whose message says where and why, and ``samples`` is the record's (fewer than
+    ``planned_samples``): the comparator and the estimator end the run there.
+    """
+    total = record.samples
+    done = published >= total
+    stopped = done and bool(record.stopped)
     return Status(
-        name='vmv/simulator/run',
-        level=StatusLevel.OK,
-        message='finished' if published >= total else 'running',
+        name=RUN_STATUS,
+        level=StatusLevel.ERROR if stopped else StatusLevel.OK,
+        message=f'stopped: {record.stopped}' if stopped else 'finished' if done else 'running',
         values={
             'samples_published': str(published),
             'samples': str(total),
+            'planned_samples': str(record.params.samples),
             'period_ns': str(record.params.period_ns),
         },
     )
+
+
+def stopped_samples(statuses: list[Status]) -> int | None:
+    """Samples of a run that stopped early, from the simulator's final run status; else None."""
+    for status in statuses:
+        if status.name == RUN_STATUS and status.message.startswith('stopped'):
+            return int(status.values['samples'])
+    return None
 
 
 def estimator_status(method: str, delay_m: float, published: int, gaps: int = 0) -> Status:

@@ -13,12 +13,16 @@ published.
 import numpy as np
 
 from sim_core import RunRecord, VehicleHealth
-from sim_core.errors import SimulationError
 from sim_core.nonlinear_wheelset import NonlinearWheelset, NonlinearWheelsetParams, wheel_loads
 from sim_core.nonlinear_wheelset_fast import simulate_fast
 from sim_core.nonlinear_wheelset_stability import linear_critical_speed
-from vmv.errors import ScenarioError
-from vmv.half_car_run import half_car_model
+from vmv.half_car_run import (
+    grid,
+    half_car_model,
+    lateral_track,
+    measured_record,
+    record_length,
+)
 
 __all__ = ['nonlinear_wheelset_model', 'simulate_nonlinear_wheelset']
 
@@ -32,27 +36,20 @@ def nonlinear_wheelset_model(scenario: 'Scenario') -> NonlinearWheelset:  # type
 
 def simulate_nonlinear_wheelset(scenario: 'Scenario') -> RunRecord:  # type: ignore[name-defined]  # noqa: F821
     """Run the nonlinear wheelset over the scenario's track on the scenario's sample grid."""
-    track = scenario.track_input()
-    if scenario.track_model == 'sinusoidal' and scenario.track.level_amplitude_m > 0:
-        raise ScenarioError(
-            'track.level_amplitude_m must be 0 with vehicle_model nonlinear_wheelset (no '
-            f'vertical track input), got {scenario.track.level_amplitude_m!r}'
-        )
+    track = lateral_track(scenario)
     run = scenario.run
     model = nonlinear_wheelset_model(scenario)
     n = run.samples
     step_m = run.speed_m_s * run.period_ns * 1e-9
     result = simulate_fast(
-        model, track, speed_m_s=run.speed_m_s, distance_m=(n - 1) * step_m, x0=np.array([run.initial_lateral_m, 0.0, 0.0, 0.0]),
-        spacing_m=step_m, rtol=1e-6, atol=1e-9,
+        model, track, speed_m_s=run.speed_m_s, distance_m=(n - 1) * step_m,
+        x0=np.array([run.initial_lateral_m, 0.0, 0.0, 0.0]), spacing_m=step_m, rtol=1e-6,
+        atol=1e-9,
     )  # fmt: skip
-    if not result.completed or result.s_m.size < n:
-        raise SimulationError(f'nonlinear wheelset: {result.message}')
+    n, stopped = record_length(result, n, 'nonlinear wheelset')
     states = np.ascontiguousarray(result.states[:n])
     vertical_states = np.zeros((n, 2))
-    stamps_ns = np.arange(n, dtype=np.int64) * run.period_ns
-    s_m = np.asarray(run.speed_m_s * stamps_ns * 1e-9, dtype=np.float64)
-    rails = track.sample(s_m)
+    rails = track.sample(grid(run, n)[1])
     loads = wheel_loads(model, track, result)[:n]  # (n, wheel, [u, N, Y, Q])
     normal, y_force, q_force = loads[..., 1], loads[..., 2], loads[..., 3]
     mu = model.params.friction_coefficient
@@ -65,9 +62,4 @@ def simulate_nonlinear_wheelset(scenario: 'Scenario') -> RunRecord:  # type: ign
         contact_force_ratio=q_force.sum(axis=1) / model.params.axle_load_n,
         critical_speed_m_s=linear_critical_speed(model),
     )
-    measured, vertical_measured = scenario.sensor.measure(states, vertical_states)
-    return RunRecord(
-        params=run, stamps_ns=stamps_ns, s_m=s_m, states=states, measured=measured,
-        vertical_states=vertical_states, vertical_measured=vertical_measured, rails=rails,
-        health=health,
-    )  # fmt: skip
+    return measured_record(scenario, states, vertical_states, rails, health, stopped)

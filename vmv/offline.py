@@ -72,7 +72,7 @@ def run_offline(
     else:
         estimates = live_estimates(scenario, record) if live else None
         run_bag = memory_run_bag(scenario, record, estimates)
-    losses = count_losses(run_bag.stamps_ns, scenario)
+    losses = count_losses(run_bag, scenario)
     if not live:
         del losses[ESTIMATE.name]  # not lost: never estimated live
     report = write_report(folder, run_bag, scenario, losses, plots=plots)
@@ -83,7 +83,7 @@ def live_estimates(scenario: Scenario, record: RunRecord) -> list[Joints]:
     """The track/estimate messages of the live estimator over the whole record."""
     estimator = streaming_estimator(scenario)
     out: list[Joints] = []
-    for k in range(record.params.samples):
+    for k in range(record.samples):
         measurement, odometry, _, _ = step_records(record, k)
         pushed = estimator.push(measurement.stamp_ns, odometry.s_m, *measurement.positions)
         out.extend(estimate_record(e) for e in pushed)
@@ -109,9 +109,9 @@ def _series(records: list[Joints]) -> JointSeries:
 def memory_run_bag(
     scenario: Scenario, record: RunRecord, estimates: list[Joints] | None
 ) -> RunBag:
-    """The RunBag a recorded run would read back (without the diagnostics), from memory;
+    """The RunBag a recorded run would read back (of the diagnostics, the final run status);
     ``estimates`` None: a run without the live estimator (no track/estimate topic)."""
-    steps = [step_records(record, k) for k in range(record.params.samples)]
+    steps = [step_records(record, k) for k in range(record.samples)]
     stamps = [int(stamp) for stamp in record.stamps_ns]
     joints = {
         MEASUREMENT.name: _series([step[0] for step in steps]),
@@ -129,7 +129,7 @@ def memory_run_bag(
         odometry_stamps_ns=np.asarray(record.stamps_ns, dtype=np.int64),
         odometry_s_m=np.array([step[1].s_m for step in steps], dtype=np.float64),
         odometry_speed_m_s=np.array([step[1].speed_m_s for step in steps], dtype=np.float64),
-        diagnostics=[],
+        diagnostics=[(stamps[-1], [run_status(record, record.samples)])],
         custom_data={'vmv/scenario': scenario_to_yaml(scenario)},
         message_counts={topic: len(values) for topic, values in topics.items()},
     )
@@ -154,7 +154,7 @@ def _recorded_run(scenario: Scenario, record: RunRecord, folder: Path) -> RunBag
 
     recorder.open()
     try:
-        n = record.params.samples
+        n = record.samples
         for k in range(n):
             measurement, odometry, state, truth = step_records(record, k)
             stamp = measurement.stamp_ns

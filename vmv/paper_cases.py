@@ -88,6 +88,8 @@ def _project(row: dict[str, Any]) -> str:
             parts.append(f'{label} {row[key] * 1e3:.2f} mm')
     if row.get('response.chaos_k') is not None:
         parts.append(f'K {row["response.chaos_k"]:.2f}')
+    if row.get('stopped'):
+        parts.append(f'then stopped: {row["stopped"]}')
     return ', '.join(parts)
 
 
@@ -119,7 +121,7 @@ def paper_table(cases: tuple[PaperCase, ...], rows: list[dict[str, Any]]) -> lis
                 for k, v in row.items()
                 if k not in fixed
                 and k not in ('task', 'key', 'status', 'error', 'wall_s')
-                and not k.startswith(('response.', 'dropped'))
+                and not k.startswith(('response.', 'dropped', 'stopped'))
                 and '.' not in k
             }
             label = ', '.join(f'{k} {v}' for k, v in (*case.where, *free.items()))

@@ -27,18 +27,38 @@ from vmv.estimators import (
     equivalent_wheelset,
     nis_health,
 )
+from vmv.messages import RUN_STATUS, stopped_samples
 from vmv.scenario import Scenario
 
 __all__ = ['build_report', 'count_losses', 'loss_summary', 'report_markdown', 'write_report']
 
 
-def count_losses(stamps_ns: dict[str, list[int]], scenario: Scenario) -> dict[str, LossReport]:
+def run_samples(bag: RunBag, scenario: Scenario) -> int:
+    """Samples the run has: the scenario's, or those before the event that stopped the vehicle."""
+    for _, statuses in reversed(bag.diagnostics):
+        stopped = stopped_samples(statuses)
+        if stopped is not None:
+            return stopped
+    return scenario.run.samples
+
+
+def stop_of(bag: RunBag) -> str:
+    """Why and where the vehicle stopped early, from the simulator's run status ('' if not)."""
+    for _, statuses in reversed(bag.diagnostics):
+        for status in statuses:
+            if status.name == RUN_STATUS and status.message.startswith('stopped'):
+                return status.message.removeprefix('stopped: ')
+    return ''
+
+
+def count_losses(bag: RunBag, scenario: Scenario) -> dict[str, LossReport]:
     """Loss accounting of every grid topic from stamps in arrival (or log) order."""
     run = scenario.run
+    samples = run_samples(bag, scenario)
     reports = {}
     for topic in GRID_TOPICS:
-        counter = LossCounter(first_ns=0, period_ns=run.period_ns, expected=run.samples)
-        for stamp in stamps_ns.get(topic.name, []):
+        counter = LossCounter(first_ns=0, period_ns=run.period_ns, expected=samples)
+        for stamp in bag.stamps_ns.get(topic.name, []):
             counter.add(stamp)
         reports[topic.name] = counter.report()
     return reports
@@ -230,15 +250,18 @@ def _unobserved_bands(
 def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport]) -> dict[str, Any]:
     """Metrics and verdicts of a run (the report.json keys of DESIGN.md and more)."""
     run = scenario.run
-    grid = np.arange(run.samples, dtype=np.int64) * run.period_ns
+    samples = run_samples(bag, scenario)
+    grid = np.arange(samples, dtype=np.int64) * run.period_ns
     spacing = run.speed_m_s * run.period_ns * 1e-9
     s_m = np.asarray(run.speed_m_s * grid * 1e-9, dtype=np.float64)
     start_m = max(scenario.track_input().run_in_m, run.speed_m_s * scenario.comparator.transient_s)
     steady = s_m >= start_m
     if steady.sum() < 256:
+        stop = stop_of(bag)
         raise PipelineError(
             f'the run has {steady.sum()} samples after the run-in and the transient (from '
             f'{start_m:g} m); need 256 for band metrics'
+            + (f'; the vehicle stopped: {stop}' if stop else '')
         )
     # the recomputed estimators see the record from a margin before the evaluation on
     first = max(0, int(np.argmax(steady)) - round(_ESTIMATOR_MARGIN_M / spacing))
@@ -337,7 +360,9 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
         'speed_m_s': run.speed_m_s,
         'distance_m': float(s_m[-1]),
         'spacing_m': spacing,
-        'samples': run.samples,
+        'samples': samples,
+        'planned_samples': run.samples,
+        'stopped': stop_of(bag),
         **loss_summary(losses),
         'evaluated_from_m': float(s_m[steady][0]),
         'vehicle_model': scenario.vehicle_model,
@@ -376,6 +401,12 @@ def report_markdown(report: dict[str, Any], plots: list[str]) -> str:
         f'speed {report["critical_speed_m_s"]:.1f} m/s.',
         '',
     ]
+    if report.get('stopped'):
+        lines += [
+            f'**The vehicle stopped before the end of the run** ({report["samples"]} of '
+            f'{report["planned_samples"]} samples): {report["stopped"]}.',
+            '',
+        ]
     response = report['response']
     if response.get('kind') is not None:
         ratio = response['period_ratio'] or response['kind']

@@ -38,6 +38,7 @@ def flatten_report(report: dict[str, Any]) -> dict[str, Any]:
             for name, value in (forcing or {}).items():
                 row[f'{method}.{channel}.forcing.{name}'] = value
     row['dropped'] = report['dropped']
+    row['stopped'] = report.get('stopped', '')  # why and where the vehicle stopped early
     return row
 
 

@@ -93,3 +93,26 @@ def test_node_declares_every_parameter_with_a_description(ros_domain: int) -> No
             node.destroy_node()
     finally:
         rclpy.try_shutdown(context=context)
+
+
+def test_a_run_whose_vehicle_stops_ends_at_the_event_without_losses(
+    tmp_path: Path, ros_domain: int
+) -> None:
+    table = Path(__file__).resolve().parents[2].parent / 'shared/data/dtu-rsgeo/RSGEO_1o40.dat'
+    path = tmp_path / 'stop.yaml'
+    path.write_text(
+        '/**:\n  ros__parameters:\n    scenario: stop\n    vehicle_model: half_car\n'
+        f'    half_car_contact_table: {table}\n'
+        '    run: {distance_m: 400.0, initial_lateral_m: 0.0001}\n'
+        '    track: {alignment_amplitude_m: 0.0, gauge_wavelength_m: 5.0,\n'
+        '            gauge_amplitude_m: 0.008, level_amplitude_m: 0.0}\n'
+        '    pipeline: {real_time_factor: 0.0}\n'
+    )
+    scenario = load_scenario(path)
+    folder, report = run_dds(path, scenario, tmp_path / 'runs', timeout_s=120.0)
+    # the comparator and the estimator learn the end of the run from the simulator's status
+    assert 'wheel lifted off its rail' in report['stopped']
+    assert report['samples'] < report['planned_samples'] == scenario.run.samples
+    assert (report['dropped'], report['duplicated'], report['out_of_order']) == (0, 0, 0)
+    bag = read_run_bag(folder / 'bag')
+    assert bag.message_counts['/track/estimate'] == report['samples']

@@ -2,8 +2,10 @@
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
+from bags import read_run_bag
 from sim_core import ParameterError
 from vmv import ScenarioError, scenario_from_flat
 from vmv.offline import run_offline
@@ -33,7 +35,7 @@ def test_half_car_drives_the_pipeline_and_follows_long_wavelengths(tmp_path: Pat
 
 def test_half_car_refuses_a_vertical_level(tmp_path: Path) -> None:
     scenario = scenario_from_flat(BASE | {'track.level_amplitude_m': 0.001})
-    with pytest.raises(ScenarioError, match='half car has no vertical track input'):
+    with pytest.raises(ScenarioError, match=r'vehicle_model half_car \(it has no vertical track'):
         run_offline(scenario, tmp_path, plots=False)
 
 
@@ -64,3 +66,35 @@ def test_an_initial_offset_lets_an_unstable_centred_motion_give_way(tmp_path: Pa
     assert real['response']['amplitude_m'] > 1e-3
     with pytest.raises(ScenarioError, match='initial_lateral_m applies to the nonlinear'):
         scenario_from_flat({'run.initial_lateral_m': 1e-4})
+
+
+def test_a_run_that_loses_a_wheel_is_published_up_to_the_event(tmp_path: Path) -> None:
+    # rails ±4 mm in opposition every 5 m at 30 m/s: the wheelset's 2:1 motion grows until a
+    # wheel lifts off its rail (seed 002 stays below 6 mm; this vehicle does not)
+    scenario = scenario_from_flat(
+        BASE
+        | {
+            'half_car_contact_table': str(TABLE),
+            'run.distance_m': 600.0,
+            'run.initial_lateral_m': 1e-4,
+            'track.alignment_amplitude_m': 0.0,
+            'track.gauge_wavelength_m': 5.0,
+            'track.gauge_amplitude_m': 0.008,
+        }
+    )
+    record = scenario.simulate()
+    assert record.stopped.startswith('half car: a wheel lifted off its rail')
+    stop_s = float(record.stopped.split('s = ')[1].split(' m')[0])
+    assert record.samples < scenario.run.samples
+    assert record.s_m[-1] <= stop_s < record.s_m[-1] + scenario.run.spacing_m + 1e-9
+    assert np.all(np.isfinite(record.states))
+    assert np.all(np.isfinite(record.measured))
+    folder, report = run_offline(scenario, tmp_path, plots=False)
+    assert report['stopped'] == record.stopped
+    assert (report['samples'], report['planned_samples']) == (record.samples, scenario.run.samples)
+    assert report['dropped'] == 0  # what was never simulated is not lost
+    assert 'The vehicle stopped before the end of the run' in (folder / 'report.md').read_text()
+    statuses = [s for _, batch in read_run_bag(folder / 'bag').diagnostics for s in batch]
+    final = [s for s in statuses if s.name == 'vmv/simulator/run'][-1]
+    assert final.level == 2
+    assert final.message == f'stopped: {record.stopped}'

@@ -1,11 +1,11 @@
 """The nonlinear wheelset adapter: a scenario becomes a RunRecord on the scenario's grid."""
 
+import re
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from sim_core.errors import SimulationError
 from vmv import ScenarioError, scenario_from_flat
 from vmv.nonlinear_wheelset_run import nonlinear_wheelset_model, simulate_nonlinear_wheelset
 
@@ -52,8 +52,10 @@ def test_level_is_refused_and_a_climb_stops_with_where() -> None:
     with pytest.raises(ScenarioError, match='no vertical track input'):
         simulate_nonlinear_wheelset(scenario_from_flat(BASE | {'track.level_amplitude_m': 1e-3}))
     climbing = BASE | {'track.alignment_amplitude_m': 0.03, 'track.alignment_wavelength_m': 10.0}
-    with pytest.raises(SimulationError, match=r'nonlinear wheelset: .* at s = .* m, t = '):
-        simulate_nonlinear_wheelset(scenario_from_flat(climbing))
+    record = simulate_nonlinear_wheelset(scenario_from_flat(climbing))
+    assert re.fullmatch(r'nonlinear wheelset: .* at s = .* m, t = .* s', record.stopped)
+    assert record.samples < record.params.samples  # published up to the event
+    assert np.all(np.isfinite(record.states))
 
 
 def test_the_nonlinear_wheelset_drives_the_pipeline(tmp_path: Path) -> None:
