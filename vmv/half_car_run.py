@@ -94,7 +94,13 @@ def lateral_track(scenario: 'Scenario') -> Any:  # type: ignore[name-defined]  #
             f'track.level_amplitude_m must be 0 with vehicle_model {scenario.vehicle_model} (it '
             f'has no vertical track input), got {scenario.track.level_amplitude_m!r}'
         )
-    return scenario.track_input()
+    track = scenario.track_input()
+    if np.any(track.level_m(grid(scenario.run, scenario.run.samples)[1]) != 0.0):
+        raise ScenarioError(
+            f'the track has a longitudinal level, and vehicle_model {scenario.vehicle_model} '
+            'has no vertical track input: set random_track.level_scale to 0'
+        )
+    return track
 
 
 def record_length(result: HalfCarRun, samples: int, vehicle: str) -> tuple[int, str]:

@@ -98,3 +98,11 @@ def test_a_run_that_loses_a_wheel_is_published_up_to_the_event(tmp_path: Path) -
     final = [s for s in statuses if s.name == 'vmv/simulator/run'][-1]
     assert final.level == 2
     assert final.message == f'stopped: {record.stopped}'
+
+
+def test_a_random_track_with_a_level_is_refused_for_the_half_car() -> None:
+    random = BASE | {'track_model': 'random', 'run.distance_m': 300.0}
+    with pytest.raises(ScenarioError, match=r'set random_track\.level_scale to 0'):
+        scenario_from_flat(random).simulate()
+    record = scenario_from_flat(random | {'random_track.level_scale': 0.0}).simulate()
+    assert record.samples == record.params.samples
