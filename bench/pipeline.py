@@ -5,6 +5,7 @@ factors and reports, for each, the dropped samples and the wall time; the figure
 ``loss_free_real_time_factor`` is the highest real-time factor the comparator actually recorded
 at (first message to last sample) in a run without any loss; 0 = unpaced, as fast as the
 simulator can publish, is tried last. Also times the offline pipeline on the same scenario.
+``--method`` picks the live estimator node's method (the comparator waits for every estimate).
 """
 
 import argparse
@@ -15,14 +16,20 @@ import time
 from pathlib import Path
 
 from vmv import Scenario, scenario_to_yaml
+from vmv.estimators import STREAMING
 from vmv.offline import run_offline
 from vmv.pipeline import dds_environment, run_dds
 from vmv.scenario import scenario_from_flat
 
 
-def _scenario(distance_m: float, rtf: float) -> Scenario:
+def _scenario(distance_m: float, rtf: float, method: str) -> Scenario:
     return scenario_from_flat(
-        {'scenario': 'bench', 'run.distance_m': distance_m, 'pipeline.real_time_factor': rtf}
+        {
+            'scenario': 'bench',
+            'run.distance_m': distance_m,
+            'pipeline.real_time_factor': rtf,
+            'estimator.method': method,
+        }
     )
 
 
@@ -33,6 +40,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         '--factors', type=float, nargs='+', default=[1.0, 2.0, 4.0, 8.0, 16.0, 0.0]
     )
+    parser.add_argument(
+        '--method', default='kinematic', choices=STREAMING, help='the live estimator node'
+    )
     parser.add_argument('--json', action='store_true')
     args = parser.parse_args(argv)
     dds_environment()  # loopback and a private domain, unless the caller set them
@@ -41,12 +51,12 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp)
         start = time.perf_counter()
-        run_offline(_scenario(args.distance_m, 0.0), root / 'offline')
+        run_offline(_scenario(args.distance_m, 0.0, args.method), root / 'offline')
         offline_s = time.perf_counter() - start
         simulated_s = args.distance_m / 30.0
         figures['offline_sim_s_per_wall_s'] = simulated_s / offline_s
         for rtf in args.factors:
-            scenario = _scenario(args.distance_m, rtf)
+            scenario = _scenario(args.distance_m, rtf, args.method)
             path = root / f'rtf{rtf:g}.yaml'
             path.write_text(scenario_to_yaml(scenario))
             start = time.perf_counter()

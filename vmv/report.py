@@ -259,9 +259,9 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
     if steady.sum() < 256:
         stop = stop_of(bag)
         raise PipelineError(
-            f'the run has {steady.sum()} samples after the run-in and the transient (from '
+            (f'the vehicle stopped before the evaluation could start ({stop}): ' if stop else '')
+            + f'the run has {steady.sum()} samples after the run-in and the transient (from '
             f'{start_m:g} m); need 256 for band metrics'
-            + (f'; the vehicle stopped: {stop}' if stop else '')
         )
     # the recomputed estimators see the record from a margin before the evaluation on
     first = max(0, int(np.argmax(steady)) - round(_ESTIMATOR_MARGIN_M / spacing))
