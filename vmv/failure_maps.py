@@ -1,4 +1,11 @@
-"""Failure maps of a study: verdict, gain, phase and coherence over two axes, one map per facet."""
+"""Failure maps of a study: verdict, gain, phase and coherence over two axes, one map per facet.
+
+Per facet value and estimator: the band verdict, Welch gain, phase and coherence of the mapped
+band, the estimate's amplitude ratio and phase at a sinusoidal forcing, and the wheelset's gain.
+Per facet value also one map of the vehicle's motion in seed 002's vocabulary (none, 1:1, 2:1,
+2:2, 2:3, 2:5, other periodic, quasi-periodic, chaotic, or stopped: the task failed, e.g. the
+vehicle derailed), with its label written in each cell, beside the wheelset's amplitude and offset.
+"""
 
 import itertools
 import math
@@ -49,6 +56,16 @@ def write_maps(rows: list[dict[str, Any]], spec: MapSpec, out_dir: Path) -> list
             'gain': (f'{prefix}.gain', 'viridis', (0, 2)),
             'phase [deg]': (f'{prefix}.phase_rad', 'twilight_shifted', (-180, 180)),
             'coherence': (f'{prefix}.coherence', 'magma', (0, 1)),
+            'amplitude ratio at the forcing': (
+                f'{method}.{spec.channel}.forcing.amplitude_ratio',
+                'viridis',
+                (0, 2),
+            ),
+            'phase at the forcing [deg]': (
+                f'{method}.{spec.channel}.forcing.phase_rad',
+                'twilight_shifted',
+                (-180, 180),
+            ),
             'wheelset response gain': ('response.gain', 'viridis', (0, 3)),
         }
         fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.8))
@@ -87,7 +104,89 @@ def write_maps(rows: list[dict[str, Any]], spec: MapSpec, out_dir: Path) -> list
         fig.savefig(path, dpi=90)
         plt.close(fig)
         paths.append(path)
+    for facet in _facet_values(rows, spec.facets):
+        chosen = [r for r in rows if tuple(r.get(f) for f in spec.facets) == facet]
+        paths.append(_motion_map(chosen, spec, facet, xs, ys, out_dir))
     return paths
+
+
+#: Motions of seed 002 with a colour each; other periodic motions share one.
+_MOTIONS = ('none', '1:1', '2:1', '2:2', '2:3', '2:5', 'periodic', 'quasi-periodic', 'chaotic')
+_MOTION_COLOURS = (
+    '#f7f7f7', '#4daf4a', '#377eb8', '#984ea3', '#ff7f00', '#a65628', '#f781bf', '#ffff33',
+    '#e41a1c', '#404040',
+)  # fmt: skip
+
+
+def _motion(row: dict[str, Any]) -> tuple[int, str]:
+    """Colour index and cell label of a task's motion; the last colour: the task failed."""
+    if row.get('status') != 'ok':
+        return len(_MOTIONS), 'stop'
+    ratio = row.get('response.period_ratio') or ''
+    kind = str(row.get('response.kind') or '')
+    if ratio in _MOTIONS:
+        return _MOTIONS.index(ratio), ratio
+    if ratio:
+        return _MOTIONS.index('periodic'), ratio
+    if kind in _MOTIONS:
+        return _MOTIONS.index(kind), {'quasi-periodic': 'qp', 'chaotic': 'ch'}.get(kind, '')
+    return len(_MOTIONS), '?'
+
+
+def _motion_map(
+    rows: list[dict[str, Any]],
+    spec: MapSpec,
+    facet: tuple[Any, ...],
+    xs: list[Any],
+    ys: list[Any],
+    out_dir: Path,
+) -> Path:
+    """The vehicle's motion over the two axes, with the wheelset's amplitude and offset."""
+    import matplotlib
+    import matplotlib.pyplot as plt
+    import numpy as np
+    from matplotlib.colors import ListedColormap
+
+    codes = np.full((len(ys), len(xs)), np.nan)
+    amplitude = np.full((len(ys), len(xs)), np.nan)
+    offset = np.full((len(ys), len(xs)), np.nan)
+    fig, axes = plt.subplots(1, 3, figsize=(17, 4.6))
+    for row in rows:
+        i, j = ys.index(row[spec.y]), xs.index(row[spec.x])
+        code, text = _motion(row)
+        codes[i, j] = code
+        axes[0].text(j, i, text, ha='center', va='center', fontsize=6)
+        if row.get('status') == 'ok' and row.get('response.amplitude_m') not in (None, ''):
+            amplitude[i, j] = 1e3 * float(row['response.amplitude_m'])
+            offset[i, j] = 1e3 * float(row['response.offset_m'])
+    colours = ListedColormap(_MOTION_COLOURS).with_extremes(bad='white')
+    axes[0].imshow(codes, origin='lower', aspect='auto', cmap=colours, vmin=-0.5,
+                   vmax=len(_MOTION_COLOURS) - 0.5)  # fmt: skip
+    axes[0].set_title('motion (p:q; qp quasi-periodic, ch chaotic, stop: failed)')
+    limit = max(float(np.nanmax(np.abs(offset))) if np.isfinite(offset).any() else 0.0, 1e-3)
+    for ax, grid, title, cmap, limits in (
+        (axes[1], amplitude, 'wheelset amplitude [mm]', 'viridis', (0.0, None)),
+        (axes[2], offset, 'wheelset offset [mm]', 'coolwarm', (-limit, limit)),
+    ):
+        image = ax.imshow(
+            grid, origin='lower', aspect='auto', vmin=limits[0], vmax=limits[1],
+            cmap=matplotlib.colormaps[cmap].with_extremes(bad='lightgrey'),
+        )  # fmt: skip
+        ax.set_title(title)
+        fig.colorbar(image, ax=ax, shrink=0.8)
+    for ax in axes:
+        ax.set_xticks(range(len(xs)), [f'{x:g}' for x in xs], rotation=45)
+        ax.set_yticks(range(len(ys)), [f'{y:g}' for y in ys])
+        ax.set_xlabel(spec.x)
+        ax.set_ylabel(spec.y)
+    label = ', '.join(f'{f}={v}' for f, v in zip(spec.facets, facet, strict=True))
+    fig.suptitle(f"vehicle's motion: {label or 'all tasks'}")
+    fig.tight_layout()
+    name = '_'.join(['motion', *(f'{f}-{v}' for f, v in zip(spec.facets, facet, strict=True))])
+    path = out_dir / f'{name.replace("/", "-").replace(" ", "")}.png'
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
 
 
 def study_markdown(

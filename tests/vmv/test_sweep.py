@@ -46,8 +46,18 @@ def test_ci_study_runs_records_failures_writes_maps_and_resumes(tmp_path: Path) 
     assert study.maps is not None
     maps = write_maps(rows, study.maps, tmp_path / 'maps')
     assert sorted(p.name for p in maps) == sorted(
-        f'{method}_kind-{kind}.png' for method in METHOD_NAMES for kind in ('centreline', 'gauge')
+        [
+            f'{method}_kind-{kind}.png'
+            for method in METHOD_NAMES
+            for kind in ('centreline', 'gauge')
+        ]
+        + ['motion_kind-centreline.png', 'motion_kind-gauge.png']
     )
+    # the linear wheelset's motion: 1:1 on every centreline case, none at all on pure gauge
+    assert [r['response.period_ratio'] for r in ok.values() if r['kind'] == 'centreline'] == [
+        '1:1'
+    ] * 4
+    assert {r['response.kind'] for r in ok.values() if r['kind'] == 'gauge'} == {'none'}
     assert 'amplitudes must be <= 0.05 m' in study_markdown(study, rows, maps, 1.0)
 
     ran: list[dict[str, Any]] = []
