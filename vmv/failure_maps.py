@@ -211,7 +211,15 @@ def study_markdown(
         lines.append('')
     if study.paper:
         lines += ['## The paper beside the project', '', *paper_table(study.paper, rows), '']
-    if maps:
-        lines += ['## Failure maps', '']
-        lines += [f'![{p.stem}](maps/{p.name})' for p in maps]
+    motion = [p for p in maps if p.name.startswith('motion_')]
+    if motion:
+        lines += [
+            "## The vehicle's motion",
+            '',
+            *(f'![{p.stem}](maps/{p.name})' for p in motion),
+            '',
+        ]
+    estimators = [p for p in maps if p not in motion]
+    if estimators:
+        lines += ['## Failure maps', '', *(f'![{p.stem}](maps/{p.name})' for p in estimators)]
     return '\n'.join(lines) + '\n'
