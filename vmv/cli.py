@@ -147,9 +147,11 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     write_table(rows, out / 'results.csv')
     maps = write_maps(rows, study.maps, out / 'maps') if study.maps else []
     (out / 'report.md').write_text(study_markdown(study, rows, maps, wall))
-    failed = sum(r['status'] != 'ok' for r in rows)
+    failed = sum(r['status'] == 'failed' for r in rows)
+    stopped = sum(r['status'] == 'stopped' for r in rows)
     print(
-        f'{len(rows)} tasks ({failed} failed) in {wall:.1f} s: {out / "results.csv"}, '
+        f'{len(rows)} tasks ({failed} failed, {stopped} stopped: the vehicle derailed) in '
+        f'{wall:.1f} s: {out / "results.csv"}, '
         f'{out / "report.md"}'
     )
     return 0

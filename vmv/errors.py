@@ -1,6 +1,6 @@
 """Errors of the command line and the pipeline; each is a ValueError."""
 
-__all__ = ['PipelineError', 'ScenarioError']
+__all__ = ['PipelineError', 'ScenarioError', 'VehicleStoppedError']
 
 
 class ScenarioError(ValueError):
@@ -9,3 +9,7 @@ class ScenarioError(ValueError):
 
 class PipelineError(RuntimeError):
     """A run could not be completed (a node failed or did not finish)."""
+
+
+class VehicleStoppedError(PipelineError):
+    """The vehicle stopped (derailed, climbed, lifted a wheel) before its run could be scored."""

@@ -119,9 +119,9 @@ _MOTION_COLOURS = (
 
 
 def _motion(row: dict[str, Any]) -> tuple[int, str]:
-    """Colour index and cell label of a task's motion; the last colour: the task failed."""
+    """Colour index and cell label of a task's motion; the last colour: the task did not run."""
     if row.get('status') != 'ok':
-        return len(_MOTIONS), 'stop'
+        return len(_MOTIONS), 'stop' if row.get('status') == 'stopped' else 'fail'
     ratio = row.get('response.period_ratio') or ''
     kind = str(row.get('response.kind') or '')
     if ratio in _MOTIONS:
@@ -162,7 +162,7 @@ def _motion_map(
     colours = ListedColormap(_MOTION_COLOURS).with_extremes(bad='white')
     axes[0].imshow(codes, origin='lower', aspect='auto', cmap=colours, vmin=-0.5,
                    vmax=len(_MOTION_COLOURS) - 0.5)  # fmt: skip
-    axes[0].set_title('motion (p:q; qp quasi-periodic, ch chaotic, stop: failed)')
+    axes[0].set_title('motion (p:q; qp quasi-periodic, ch chaotic, stop: derailed)')
     limit = max(float(np.nanmax(np.abs(offset))) if np.isfinite(offset).any() else 0.0, 1e-3)
     for ax, grid, title, cmap, limits in (
         (axes[1], amplitude, 'wheelset amplitude [mm]', 'viridis', (0.0, None)),
@@ -194,16 +194,21 @@ def study_markdown(
 ) -> str:
     """report.md of a study: counts, failures, maps."""
     ok = [r for r in rows if r['status'] == 'ok']
-    failed = [r for r in rows if r['status'] != 'ok']
+    stopped = [r for r in rows if r['status'] == 'stopped']
+    failed = [r for r in rows if r['status'] not in ('ok', 'stopped')]
     lines = [
         f'# Study `{study.name}`',
         '',
-        f'{len(rows)} tasks: {len(ok)} ran, {len(failed)} failed; wall time {wall_s:.1f} s.',
+        f'{len(rows)} tasks: {len(ok)} ran, {len(stopped)} stopped before they could be scored '
+        f'(the vehicle derailed, climbed or lost a wheel), {len(failed)} failed; wall time '
+        f'{wall_s:.1f} s.',
         '',
     ]
-    if failed:
-        lines += ['## Failed tasks', '', '| task | parameters | error |', '|---|---|---|']
-        for r in failed:
+    for title, chosen in (('Failed tasks', failed), ('Runs the vehicle did not finish', stopped)):
+        if not chosen:
+            continue
+        lines += [f'## {title}', '', '| task | parameters | error |', '|---|---|---|']
+        for r in chosen:
             labels = {
                 k: v for k, v in r.items() if k not in ('task', 'key', 'status', 'error', 'wall_s')
             }

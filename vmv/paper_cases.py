@@ -78,7 +78,7 @@ def _motion(row: dict[str, Any]) -> str:
 
 def _project(row: dict[str, Any]) -> str:
     if row['status'] != 'ok':
-        return f'failed: {row["error"]}'
+        return f'{row["status"]}: {row["error"]}'
     parts = [f'**{_motion(row)}**']
     gain, phase = row.get('response.gain'), row.get('response.phase_rad')
     if gain is not None and phase is not None:

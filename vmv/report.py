@@ -19,7 +19,7 @@ from inverse.metrics import (
     sinusoid_amplitude,
 )
 from sim_core.response import classify_response
-from vmv.errors import PipelineError
+from vmv.errors import PipelineError, VehicleStoppedError
 from vmv.estimators import (
     METHOD_NAMES,
     BatchEstimate,
@@ -258,7 +258,7 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
     steady = s_m >= start_m
     if steady.sum() < 256:
         stop = stop_of(bag)
-        raise PipelineError(
+        raise (VehicleStoppedError if stop else PipelineError)(
             (f'the vehicle stopped before the evaluation could start ({stop}): ' if stop else '')
             + f'the run has {steady.sum()} samples after the run-in and the transient (from '
             f'{start_m:g} m); need 256 for band metrics'

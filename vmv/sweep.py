@@ -19,6 +19,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import IO, Any
 
+from vmv.errors import VehicleStoppedError
 from vmv.study import Study, Task
 
 __all__ = ['flatten_report', 'run_study', 'run_task', 'write_table']
@@ -54,6 +55,10 @@ def run_task(task: Task) -> dict[str, Any]:
     try:
         _, report = run_offline(task.scenario(), scratch, plots=False, bag=False, live=False)
         row |= {'status': 'ok', 'error': ''} | flatten_report(report)
+    except (
+        VehicleStoppedError
+    ) as error:  # a result: the vehicle derailed before it could be scored
+        row |= {'status': 'stopped', 'error': str(error)}
     except Exception as error:  # a task's failure is data: the study goes on
         last = traceback.extract_tb(error.__traceback__)[-1]
         where = f'{Path(last.filename).name}:{last.lineno}'
@@ -112,7 +117,7 @@ def run_study(
         else:
             pending.append(task)
     n_cached = len(rows)
-    failed = sum(1 for r in rows.values() if r['status'] != 'ok')
+    failed = sum(1 for r in rows.values() if r['status'] == 'failed')
     start = time.monotonic()
     _progress(len(rows) - failed, failed, n_cached, len(study.tasks), start, stream)
     if pending:
@@ -125,7 +130,7 @@ def run_study(
                 row = future.result()
                 (cache / f'{row["key"]}.json').write_text(json.dumps(row, allow_nan=True))
                 rows[row['task']] = row
-                failed += row['status'] != 'ok'
+                failed += row['status'] == 'failed'
                 if on_row is not None:
                     on_row(row)
                 _progress(len(rows) - failed, failed, n_cached, len(study.tasks), start, stream)

@@ -11,7 +11,7 @@ from vmv.estimators import METHOD_NAMES
 from vmv.failure_maps import study_markdown, write_maps
 from vmv.paper_cases import paper_table
 from vmv.study import load_study
-from vmv.sweep import run_study, write_table
+from vmv.sweep import run_study, run_task, write_table
 
 pytest.importorskip('distributed')
 
@@ -133,3 +133,24 @@ def test_paper_cases_are_matched_to_tasks_and_judged(tmp_path: Path) -> None:
     path.write_text('study:\n  axes: {a: [1]}\n  paper: [{figure: 1, where: {b: 2}, paper: x}]\n')
     with pytest.raises(ScenarioError, match=r"paper\[0\].where names no axis: \['b'\]"):
         load_study(path)
+
+
+def test_a_task_whose_vehicle_derails_is_a_stopped_run_not_a_failure() -> None:
+    from vmv.study import Task
+
+    table = Path(__file__).resolve().parents[2].parent / 'shared/data/dtu-rsgeo/RSGEO_1o40.dat'
+    flat = {
+        'scenario': 'derails',
+        'vehicle_model': 'half_car',
+        'half_car_contact_table': str(table),
+        'run.distance_m': 600.0,
+        'run.initial_lateral_m': 1e-4,
+        'track.alignment_amplitude_m': 0.0,
+        'track.gauge_wavelength_m': 5.0,
+        'track.gauge_amplitude_m': 0.01,
+        'track.level_amplitude_m': 0.0,
+    }
+    row = run_task(Task(index=0, labels={}, flat=flat))
+    assert row['status'] == 'stopped'
+    assert 'the vehicle stopped before the evaluation could start' in row['error']
+    assert 'flange-climb limit' in row['error']
