@@ -39,7 +39,7 @@ from inverse import MetricsError
 from ros_nodes.convert import data_qos, declare_scenario, diagnostics_msg, estimate_qos, node_help
 from vmv.errors import PipelineError
 from vmv.messages import stopped_samples
-from vmv.report import loss_summary, write_report
+from vmv.report import loss_summary, run_samples, stop_of, write_report
 from vmv.run_folder import bag_path, prepare_run_folder
 from vmv.scenario import scenario_to_yaml
 
@@ -195,7 +195,9 @@ class ComparatorNode(Node):
                 log.error(f'no metrics for {self.folder}: {error}')
                 self.report = {
                     'scenario': self.scenario.name,
-                    'samples': self.scenario.run.samples,
+                    'samples': run_samples(bag, self.scenario),
+                    'planned_samples': self.scenario.run.samples,
+                    'stopped': stop_of(bag),
                     'error': str(error),
                     **loss_summary(losses),
                 }

@@ -30,7 +30,15 @@ from vmv.estimators import (
 from vmv.messages import RUN_STATUS, stopped_samples
 from vmv.scenario import Scenario
 
-__all__ = ['build_report', 'count_losses', 'loss_summary', 'report_markdown', 'write_report']
+__all__ = [
+    'build_report',
+    'count_losses',
+    'loss_summary',
+    'report_markdown',
+    'run_samples',
+    'stop_of',
+    'write_report',
+]
 
 
 def run_samples(bag: RunBag, scenario: Scenario) -> int:
@@ -464,9 +472,27 @@ def write_report(
     """Write report.json, the plots and report.md into the run folder; return the report.
 
     ``extra`` adds keys measured by the caller (the live comparator's throughput); ``plots``
-    False skips the figures (parameter studies).
+    False skips the figures (parameter studies). A run whose vehicle stopped before it could be
+    scored still gets a report.json and report.md saying where and why, then the error is raised.
     """
-    report = build_report(bag, scenario, losses) | (extra or {})
+    try:
+        report = build_report(bag, scenario, losses) | (extra or {})
+    except VehicleStoppedError as error:
+        stopped = {
+            'scenario': scenario.name,
+            'samples': run_samples(bag, scenario),
+            'planned_samples': scenario.run.samples,
+            'stopped': stop_of(bag),
+            'error': str(error),
+            **loss_summary(losses),
+        }
+        (folder / 'report.json').write_text(json.dumps(stopped, indent=2) + '\n')
+        (folder / 'report.md').write_text(
+            f'# vmv run `{scenario.name}`\n\n**The vehicle stopped before the run could be '
+            f'scored** ({stopped["samples"]} of {stopped["planned_samples"]} samples): '
+            f'{stopped["stopped"]}.\n'
+        )
+        raise
     (folder / 'report.json').write_text(json.dumps(report, indent=2, allow_nan=True) + '\n')
     figures: list[str] = []
     if plots:

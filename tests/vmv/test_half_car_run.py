@@ -1,5 +1,6 @@
 """The half car of seed 002 as the pipeline's vehicle (vehicle_model: half_car)."""
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -8,6 +9,7 @@ import pytest
 from bags import read_run_bag
 from sim_core import ParameterError
 from vmv import ScenarioError, scenario_from_flat
+from vmv.errors import VehicleStoppedError
 from vmv.offline import run_offline
 
 TABLE = Path(__file__).resolve().parents[2].parent / 'shared/data/dtu-rsgeo/RSGEO_1o40.dat'
@@ -106,3 +108,21 @@ def test_a_random_track_with_a_level_is_refused_for_the_half_car() -> None:
         scenario_from_flat(random).simulate()
     record = scenario_from_flat(random | {'random_track.level_scale': 0.0}).simulate()
     assert record.samples == record.params.samples
+
+
+def test_a_run_stopped_before_it_can_be_scored_still_says_why(tmp_path: Path) -> None:
+    flat = BASE | {
+        'half_car_contact_table': str(TABLE),
+        'run.distance_m': 600.0,
+        'run.initial_lateral_m': 1e-4,
+        'track.alignment_amplitude_m': 0.0,
+        'track.gauge_wavelength_m': 5.0,
+        'track.gauge_amplitude_m': 0.01,  # the flange climbs at s ≈ 103 m, 63 m after the run-in
+    }
+    with pytest.raises(VehicleStoppedError, match='flange-climb limit'):
+        run_offline(scenario_from_flat(flat), tmp_path, plots=False)
+    report = json.loads((tmp_path / 'half_car' / 'report.json').read_text())
+    assert report['stopped'].startswith('half car: a wheel passed the flange-climb limit')
+    assert report['samples'] < report['planned_samples']
+    assert report['dropped'] == 0
+    assert (tmp_path / 'half_car' / 'bag').is_dir()  # the run up to the event, for inspection
