@@ -10,6 +10,7 @@ simulator can publish, is tried last. Also times the offline pipeline on the sam
 
 import argparse
 import json
+import os
 import sys
 import tempfile
 import time
@@ -45,7 +46,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument('--json', action='store_true')
     args = parser.parse_args(argv)
-    dds_environment()  # loopback and a private domain, unless the caller set them
+    # this process and the nodes run_dds starts: loopback and a private domain
+    os.environ.update(dds_environment())
     figures: dict[str, float] = {}
     best = 0.0
     with tempfile.TemporaryDirectory() as tmp:

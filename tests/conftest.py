@@ -9,6 +9,9 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 SHARED_DATA = REPO.parent / 'shared' / 'data'
 _DOMAINS = itertools.count(11 + os.getpid() % 40)
+# the whole session on loopback, subprocesses and Dask workers included, in a domain of its own
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+os.environ.setdefault('ROS_DOMAIN_ID', str(next(_DOMAINS) % 100 + 1))
 
 
 @pytest.fixture

@@ -26,9 +26,9 @@ NODES = ('comparator', 'estimator', 'simulator')
 
 
 def dds_environment(base: dict[str, str] | None = None) -> dict[str, str]:
-    """Environment for the nodes: DDS on loopback and a domain of its own, unless the user set them."""
+    """Environment for the nodes: DDS on loopback always, a domain of its own unless one is set."""
     env = dict(os.environ if base is None else base)
-    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'  # never beyond this machine
     env.setdefault('ROS_DOMAIN_ID', str(random.SystemRandom().randint(1, 100)))
     # each node is single-threaded: a BLAS thread pool per process only fights for the cores
     env.setdefault('OPENBLAS_NUM_THREADS', '1')
