@@ -21,6 +21,7 @@ __all__ = [
     'health_statuses',
     'run_status',
     'step_records',
+    'stop_status',
     'stopped_samples',
 ]
 
@@ -166,12 +167,18 @@ def run_status(record: RunRecord, published: int) -> Status:
     )
 
 
+def stop_status(statuses: list[Status]) -> Status | None:
+    """The simulator's final run status of a run whose vehicle stopped early; else None."""
+    for status in statuses:
+        if status.name == RUN_STATUS and status.message.startswith('stopped: '):
+            return status
+    return None
+
+
 def stopped_samples(statuses: list[Status]) -> int | None:
     """Samples of a run that stopped early, from the simulator's final run status; else None."""
-    for status in statuses:
-        if status.name == RUN_STATUS and status.message.startswith('stopped'):
-            return int(status.values['samples'])
-    return None
+    status = stop_status(statuses)
+    return None if status is None else int(status.values['samples'])
 
 
 def estimator_status(method: str, delay_m: float, published: int, gaps: int = 0) -> Status:

@@ -9,7 +9,17 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from bags import ESTIMATE, GRID_TOPICS, MEASUREMENT, STATE, TRUTH, LossCounter, LossReport, RunBag
+from bags import (
+    ESTIMATE,
+    GRID_TOPICS,
+    MEASUREMENT,
+    STATE,
+    TRUTH,
+    LossCounter,
+    LossReport,
+    RunBag,
+    Status,
+)
 from inverse.metrics import (
     BANDS,
     VerdictRule,
@@ -27,7 +37,7 @@ from vmv.estimators import (
     equivalent_wheelset,
     nis_health,
 )
-from vmv.messages import RUN_STATUS, stopped_samples
+from vmv.messages import stop_status
 from vmv.scenario import Scenario
 
 __all__ = [
@@ -41,22 +51,25 @@ __all__ = [
 ]
 
 
+def _stop(bag: RunBag) -> Status | None:
+    """The simulator's final run status if the vehicle stopped before the end of the run."""
+    for _, statuses in reversed(bag.diagnostics):
+        status = stop_status(statuses)
+        if status is not None:
+            return status
+    return None
+
+
 def run_samples(bag: RunBag, scenario: Scenario) -> int:
     """Samples the run has: the scenario's, or those before the event that stopped the vehicle."""
-    for _, statuses in reversed(bag.diagnostics):
-        stopped = stopped_samples(statuses)
-        if stopped is not None:
-            return stopped
-    return scenario.run.samples
+    status = _stop(bag)
+    return scenario.run.samples if status is None else int(status.values['samples'])
 
 
 def stop_of(bag: RunBag) -> str:
     """Why and where the vehicle stopped early, from the simulator's run status ('' if not)."""
-    for _, statuses in reversed(bag.diagnostics):
-        for status in statuses:
-            if status.name == RUN_STATUS and status.message.startswith('stopped'):
-                return status.message.removeprefix('stopped: ')
-    return ''
+    status = _stop(bag)
+    return '' if status is None else status.message.removeprefix('stopped: ')
 
 
 def count_losses(bag: RunBag, scenario: Scenario) -> dict[str, LossReport]:
