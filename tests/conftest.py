@@ -8,7 +8,8 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 SHARED_DATA = REPO.parent / 'shared' / 'data'
-_DOMAINS = itertools.count(11 + os.getpid() % 40)
+# VMV_TEST_DOMAIN_START lets two test sessions on one machine use disjoint domains
+_DOMAINS = itertools.count(int(os.environ.get('VMV_TEST_DOMAIN_START', 11 + os.getpid() % 40)))
 # the whole session on loopback, subprocesses and Dask workers included, in a domain of its own
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('ROS_DOMAIN_ID', str(next(_DOMAINS) % 100 + 1))
