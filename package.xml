@@ -6,6 +6,7 @@
   <description>Virtual measurement vehicle: a railway vehicle simulated over a known track, an estimator of lateral rail geometry from axle measurements, and a comparator that records to MCAP and scores the inversion per wavelength band.</description>
   <maintainer email="vmv@example.org">vmv developers</maintainer>
   <license>Apache-2.0</license>
+  <license file="data/dtu-rsgeo/COPYING.LESSER">LGPL-3.0</license>
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>

@@ -11,7 +11,11 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),
         (f'share/{PACKAGE}', ['package.xml']),
-        (f'share/{PACKAGE}/config', glob('config/*.yaml')),
+        (f'share/{PACKAGE}/config', [*glob('config/*.yaml'), 'config/foxglove_layout.json']),
+        (f'share/{PACKAGE}/config/cases', glob('config/cases/*.yaml')),
+        (f'share/{PACKAGE}/config/studies', glob('config/studies/*.yaml')),
+        (f'share/{PACKAGE}/data', ['data/README.md']),
+        (f'share/{PACKAGE}/data/dtu-rsgeo', glob('data/dtu-rsgeo/*')),
         (f'share/{PACKAGE}/launch', glob('launch/*.launch.py')),
     ],
     entry_points={

@@ -31,7 +31,7 @@ from sim_core.half_car import (
 from sim_core.half_car_fast import _integrate, simulate_fast, warm_up
 from sim_core.track import SinusoidalTrack
 
-_TABLE = Path(__file__).resolve().parents[2] / 'shared' / 'data' / 'dtu-rsgeo' / 'RSGEO_1o40.dat'
+_TABLE = Path(__file__).resolve().parents[1] / 'data' / 'dtu-rsgeo' / 'RSGEO_1o40.dat'
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -10,8 +10,9 @@ from typing import Any
 from vmv.errors import PipelineError, ScenarioError
 from vmv.estimators import METHOD_NAMES
 from vmv.scenario import SCHEMA, Scenario, load_scenario, scenario_to_yaml
+from vmv.shipped import case_argument, config_dir, shipped_cases
 
-__all__ = ['config_dir', 'main']
+__all__ = ['main']
 
 #: Modules that add engineering subcommands through add_parsers(subparsers).
 _TOOLS: tuple[str, ...] = (
@@ -22,26 +23,6 @@ _TOOLS: tuple[str, ...] = (
     'vmv.stability_cli',
     'vmv.invert_cli',
 )
-
-
-def config_dir() -> Path:
-    """The scenario files shipped with vmv: the ROS share folder, the install prefix or the source tree."""
-    candidates = [Path(sys.prefix) / 'share' / 'virtual_measurement_vehicle' / 'config']
-    try:
-        from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
-    except ImportError:
-        pass
-    else:
-        try:
-            share = get_package_share_directory('virtual_measurement_vehicle')
-            candidates.insert(0, Path(share) / 'config')
-        except (PackageNotFoundError, OSError):  # not in a sourced ROS workspace
-            pass
-    candidates.append(Path(__file__).resolve().parents[1] / 'config')
-    for candidate in candidates:
-        if (candidate / 'demo.yaml').is_file():
-            return candidate
-    raise PipelineError(f'cannot find the shipped scenarios in {[str(c) for c in candidates]}')
 
 
 def _headline(folder: Path, report: dict[str, Any]) -> str:
@@ -139,7 +120,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from vmv.study import load_study
     from vmv.sweep import run_study, write_table
 
-    study = load_study(args.study)
+    study = load_study(args.study, dict(args.set))
     out = args.output or Path('runs') / 'studies' / study.name
     start = time.monotonic()
     rows = run_study(study, out, workers=args.workers, scheduler=args.scheduler)
@@ -211,6 +192,26 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
     return 0
 
 
+def _key_value(text: str) -> tuple[str, Any]:
+    import yaml
+
+    key, equals, value = text.partition('=')
+    if not equals or not key:
+        raise argparse.ArgumentTypeError(f'expected KEY=VALUE, got {text!r}')
+    return key, yaml.safe_load(value) if value else ''
+
+
+def _cmd_cases(args: argparse.Namespace) -> int:
+    listed = shipped_cases()
+    width = max(len(case.name) for case in listed)
+    for case in listed:
+        print(f'{case.name:{width}s}  {case.kind:8s}  {case.summary}')
+    print(
+        f'({len(listed)} files in {config_dir()}; pass a name wherever a case file is asked for)'
+    )
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog='vmv',
@@ -234,7 +235,9 @@ def _parser() -> argparse.ArgumentParser:
     run_options(demo)
     demo.set_defaults(func=_cmd_demo)
     run = commands.add_parser('run', help='run a scenario file (DDS pipeline, or --offline)')
-    run.add_argument('scenario', type=Path, help='scenario (ROS 2 params) file')
+    run.add_argument(
+        'scenario', type=case_argument, help='scenario (ROS 2 params) file or shipped case name'
+    )
     run_options(run)
     run.set_defaults(func=_cmd_run)
     scenario = commands.add_parser(
@@ -242,7 +245,9 @@ def _parser() -> argparse.ArgumentParser:
     )
     group = scenario.add_mutually_exclusive_group()
     group.add_argument('--keys', action='store_true', help='list every key with type and default')
-    group.add_argument('--check', type=Path, metavar='FILE', help='validate a scenario file')
+    group.add_argument(
+        '--check', type=case_argument, metavar='FILE', help='validate a scenario file or case'
+    )
     scenario.set_defaults(func=_cmd_scenario)
     replay = commands.add_parser(
         'replay', help='republish a recorded bag (with --estimate: re-estimate it into a new run)'
@@ -280,14 +285,28 @@ def _parser() -> argparse.ArgumentParser:
     sweep = commands.add_parser(
         'sweep', help='run a parameter study on Dask (one offline run per task)'
     )
-    sweep.add_argument('study', type=Path, help='study file (base scenario and axes)')
+    sweep.add_argument(
+        'study', type=case_argument, help='study file (base scenario and axes) or shipped study'
+    )
     where = sweep.add_mutually_exclusive_group()
     where.add_argument('--workers', type=int, default=2, help='local worker processes (127.0.0.1)')
     where.add_argument('--scheduler', help='address of an existing Dask scheduler')
     sweep.add_argument(
         '-o', '--output', type=Path, help='study folder (default runs/studies/<name>)'
     )
+    sweep.add_argument(
+        '--set',
+        type=_key_value,
+        action='append',
+        default=[],
+        metavar='KEY=VALUE',
+        help='scenario key for every task (YAML value; empty: the empty string), repeatable',
+    )
     sweep.set_defaults(func=_cmd_sweep)
+    cases = commands.add_parser(
+        'cases', help='list the shipped scenarios, cases and studies (each usable by name)'
+    )
+    cases.set_defaults(func=_cmd_cases)
     for module in _TOOLS:
         _add_tool(commands, module)
     return parser

@@ -19,6 +19,7 @@ from inverse.nonlinear_window import AxleMeasurement, window_parameters
 from sim_core.half_car import HalfCarModel
 from vmv.errors import ScenarioError
 from vmv.scenario import Scenario, load_scenario
+from vmv.shipped import case_argument
 
 __all__ = ['add_parsers', 'invert_scenario']
 
@@ -174,7 +175,9 @@ def add_parsers(subparsers: 'argparse._SubParsersAction[argparse.ArgumentParser]
         'invert',
         help='nonlinear inversion of a window of a half-car run, with a non-uniqueness verdict',
     )
-    p.add_argument('scenario', help='scenario file with vehicle_model: half_car')
+    p.add_argument(
+        'scenario', type=case_argument, help='scenario file (vehicle_model: half_car) or case name'
+    )
     p.add_argument('--window-m', type=float, default=40.0, help='window length (default 40 m)')
     p.add_argument('--start-m', type=float, default=None, help='window start (default: run end)')
     p.add_argument('--starts', type=int, default=4, help='starting points per wavelength')

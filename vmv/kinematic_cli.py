@@ -34,6 +34,7 @@ from sim_core.kinematic_wheelset import (
 )
 from sim_core.profiles import load_profile
 from vmv.errors import ScenarioError
+from vmv.shipped import case_argument
 
 __all__ = ['KinematicCase', 'add_parsers', 'load_kinematic_case']
 
@@ -196,7 +197,9 @@ def add_parsers(subparsers: 'argparse._SubParsersAction[argparse.ArgumentParser]
         'kinematic',
         help='exact kinematic wheelset motion (seed 000): wavelength, linear and vs amplitude',
     )
-    parser.add_argument('scenario', type=Path, help='params file with a kinematic: section')
+    parser.add_argument(
+        'scenario', type=case_argument, help='params file with a kinematic: section, or case name'
+    )
     parser.add_argument(
         '--amplitudes-m', type=float, nargs='+', metavar='A',
         help='lateral amplitudes ŷ [m] (default: kinematic.amplitudes_m of the scenario)',

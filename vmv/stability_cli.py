@@ -9,7 +9,7 @@ a ``half_car`` section::
       spacing_m: 0.25            # output spacing
       contact:                   # tabulated wheel–rail contact
         table: rsgeo             # rsgeo (a DTU RSGEO file) or s1002_60e1 (built from profiles)
-        path: ../../../shared/data/dtu-rsgeo/RSGEO_1o40.dat   # rsgeo only; relative to the file
+        path: ../../data/dtu-rsgeo/RSGEO_1o40.dat   # rsgeo only; relative to the file
       vehicle: {}                # any field of sim_core.half_car.HalfCarParams
       track: {...}               # any field of sim_core.track.SinusoidalTrack (the base case)
       variants:                  # named track overrides of the base case, e.g. centreline, gauge
@@ -53,6 +53,7 @@ from sim_core.response import classify_response
 from sim_core.stability import analyse_stability
 from sim_core.track import SinusoidalTrack
 from vmv.errors import ScenarioError
+from vmv.shipped import case_argument
 
 __all__ = ['HalfCarCase', 'add_parsers', 'load_half_car_case']
 
@@ -361,11 +362,11 @@ def add_parsers(subparsers: 'argparse._SubParsersAction[argparse.ArgumentParser]
     p = subparsers.add_parser(
         'stability', help='linear (Hopf) and nonlinear (fold) critical speed of the half car'
     )
-    p.add_argument('scenario', help='half-car case file (config/cases/*.yaml)')
+    p.add_argument('scenario', type=case_argument, help='half-car case file or shipped case name')
     p.add_argument('--json', action='store_true', help='print one JSON object')
     p.set_defaults(func=_stability)
     p = subparsers.add_parser('half-car', help='run a half-car case with the compiled integrator')
-    p.add_argument('scenario', help='half-car case file (config/cases/*.yaml)')
+    p.add_argument('scenario', type=case_argument, help='half-car case file or shipped case name')
     p.add_argument('--variant', default='base', help='track variant of the case (default: base)')
     p.add_argument('--distance-m', type=float, default=None, help='override the run length')
     p.add_argument(

@@ -119,8 +119,12 @@ def _expand(axes: dict[str, list[Any]], mode: str) -> list[dict[str, Any]]:
     return [dict(zip(names, combination, strict=True)) for combination in combinations]
 
 
-def load_study(path: Path) -> Study:
-    """Read a study file and validate every task's scenario."""
+def load_study(path: Path, overrides: dict[str, Any] | None = None) -> Study:
+    """Read a study file and validate every task's scenario.
+
+    ``overrides`` (scenario keys) are applied to every task after the study's own ``overrides``,
+    so the same study runs on another base, e.g. ``{'half_car_contact_table': ''}``.
+    """
     try:
         document = yaml.safe_load(Path(path).read_text())
     except OSError as error:
@@ -146,7 +150,10 @@ def load_study(path: Path) -> Study:
     ):
         raise ScenarioError(f'{path}: axes must map names to non-empty lists')
     base = load_scenario(Path(path).parent / str(spec['base'])).flat() if 'base' in spec else {}
-    overrides = spec.get('overrides') or {}
+    unknown_overrides = sorted(k for k in overrides or {} if k not in SCHEMA)
+    if unknown_overrides:
+        raise ScenarioError(f'{path}: --set of unknown scenario key(s) {unknown_overrides}')
+    overrides = {**(spec.get('overrides') or {}), **(overrides or {})}
     name = str(spec.get('name', Path(path).stem))
     tasks = []
     for index, point in enumerate(_expand(axes, mode)):

@@ -1,13 +1,13 @@
 # Issue 5's reference case on seed 002's vehicle: the German-low random track of
 # german_low_30.yaml (same seed, no longitudinal level: the half car has no vertical track input)
-# under the half car on DTU's RSGEO 1:40 table (relative to this file, never copied), at 30 m/s
+# under the half car on DTU's RSGEO 1:40 table (data/dtu-rsgeo/, shipped with vmv), at 30 m/s
 # with the same sensor noise. The estimators model the half car (Wiener: its linearisation;
 # kinematic: the table's conicity at the running amplitude; Kalman: its equivalent wheelset).
 /**:
   ros__parameters:
     scenario: german_low_30_half_car
     vehicle_model: half_car
-    half_car_contact_table: ../../../shared/data/dtu-rsgeo/RSGEO_1o40.dat
+    half_car_contact_table: ../../data/dtu-rsgeo/RSGEO_1o40.dat
     track_model: random
     run:
       speed_m_s: 30.0

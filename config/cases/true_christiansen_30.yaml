@@ -1,6 +1,6 @@
 # Seed 002 (True & Christiansen): half car on a Cooperrider bogie at 30 m/s, below the critical
-# speed. DYTSI parameters (REFERENCE.md §4) on DTU's RSGEO 1:40 contact table (read from the
-# shared data folder, never copied). The base track is the centreline case of Fig. 4 (10 m,
+# speed. DYTSI parameters (REFERENCE.md §4) on DTU's RSGEO 1:40 contact table
+# (data/dtu-rsgeo/, shipped with vmv). The base track is the centreline case of Fig. 4 (10 m,
 # 2.5 mm); the gauge variant is Fig. 6: 5 m wavelength, left rail at 3 mm (with 5 mm, as in Fig. 7(a),
 # the response of this model grows into flange contact and a wheel lifts at s ≈ 488 m).
 # `vmv stability config/cases/true_christiansen_30.yaml --json`
@@ -14,7 +14,7 @@
       spacing_m: 0.25
       contact:
         table: rsgeo
-        path: ../../../shared/data/dtu-rsgeo/RSGEO_1o40.dat
+        path: ../../data/dtu-rsgeo/RSGEO_1o40.dat
       vehicle:
         creep_law: shen_hedrick_elkins
         friction_coefficient: 0.15

@@ -12,7 +12,7 @@
       spacing_m: 0.25
       contact:
         table: rsgeo
-        path: ../../../shared/data/dtu-rsgeo/RSGEO_1o40.dat
+        path: ../../data/dtu-rsgeo/RSGEO_1o40.dat
       vehicle:
         creep_law: shen_hedrick_elkins
         friction_coefficient: 0.15

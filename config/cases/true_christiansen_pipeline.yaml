@@ -1,13 +1,13 @@
 # Seed 002's vehicle driving the pipeline: the half car on a Cooperrider bogie (DYTSI parameters,
-# REFERENCE.md §4) on DTU's RSGEO 1:40 contact table, read from the shared data folder (relative
-# to this file; never copied), at 30 m/s over the centreline case of Fig. 4 (10 m, 2.5 mm).
+# REFERENCE.md §4) on DTU's RSGEO 1:40 contact table (data/dtu-rsgeo/,
+# shipped with vmv), at 30 m/s over the centreline case of Fig. 4 (10 m, 2.5 mm).
 # The axle sensor is slightly noisy. `vmv run --offline config/cases/true_christiansen_pipeline.yaml`
 # This is the base of the seed-002 study (config/studies/true_christiansen.yaml).
 /**:
   ros__parameters:
     scenario: true_christiansen_pipeline
     vehicle_model: half_car
-    half_car_contact_table: ../../../shared/data/dtu-rsgeo/RSGEO_1o40.dat
+    half_car_contact_table: ../../data/dtu-rsgeo/RSGEO_1o40.dat
     run:
       speed_m_s: 30.0
       distance_m: 2100.0

@@ -15,7 +15,7 @@ from sim_core.half_car import HalfCarModel, HalfCarParams, contact_from_rsgeo, s
 from sim_core.half_car_fast import simulate_fast
 from sim_core.track import SinusoidalTrack
 
-TABLE = Path(__file__).resolve().parents[2].parent / 'shared/data/dtu-rsgeo/RSGEO_1o40.dat'
+TABLE = Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat'
 SPEED_M_S = 30.0
 SIGMA = 1e-4  # 0.1 mm and 0.1 mrad of white sensor noise
 

@@ -74,3 +74,11 @@ def test_colcon_build_installs_nodes_where_ros2_run_looks(tmp_path: Path) -> Non
         assert f'usage: {node}' in result.stdout
         assert 'run.speed_m_s' in result.stdout
     assert (prefix / 'share' / 'virtual_measurement_vehicle' / 'config' / 'demo.yaml').is_file()
+    share = prefix / 'share' / 'virtual_measurement_vehicle'
+    for shipped in (
+        'config/cases/true_christiansen_60.yaml',
+        'config/studies/true_christiansen.yaml',
+        'config/foxglove_layout.json',
+        'data/dtu-rsgeo/RSGEO_1o40.dat',
+    ):
+        assert (share / shipped).is_file(), shipped

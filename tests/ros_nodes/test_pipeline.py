@@ -98,7 +98,7 @@ def test_node_declares_every_parameter_with_a_description(ros_domain: int) -> No
 def test_a_run_whose_vehicle_stops_ends_at_the_event_without_losses(
     tmp_path: Path, ros_domain: int
 ) -> None:
-    table = Path(__file__).resolve().parents[2].parent / 'shared/data/dtu-rsgeo/RSGEO_1o40.dat'
+    table = Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat'
     path = tmp_path / 'stop.yaml'
     path.write_text(
         '/**:\n  ros__parameters:\n    scenario: stop\n    vehicle_model: half_car\n'

@@ -14,7 +14,7 @@ from sim_core.contact_geometry import build_contact_geometry
 from sim_core.errors import ConicityError
 from sim_core.profiles import CANT_1_IN_40, load_simpack_profile, rail_60e1, wheel_s1002
 
-DATA = Path(__file__).resolve().parents[2].parent / 'shared' / 'data' / 'en15302'
+DATA = Path(__file__).resolve().parents[1] / 'data' / 'en15302'
 # First lateral position [mm] of each dr_ce_E*.dat (0.1 mm grid), from data/README.md.
 FIRST_Y_MM = {1: -6.8, 2: -6.8, 3: -6.8, 4: -7.1, 5: -6.8, 6: -6.9, 7: -6.8, 8: -7.1, 9: -6.8}
 

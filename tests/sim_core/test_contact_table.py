@@ -10,8 +10,7 @@ from sim_core.conicity import equivalent_conicity
 from sim_core.contact_table import RSGEO_COLUMNS, load_rsgeo_table
 from sim_core.errors import ContactError, ProfileError
 
-DATA = Path(__file__).resolve().parents[2].parent / 'shared' / 'data'
-RSGEO = DATA / 'dtu-rsgeo' / 'RSGEO_1o40.dat'
+RSGEO = Path(__file__).resolve().parents[2] / 'data' / 'dtu-rsgeo' / 'RSGEO_1o40.dat'
 
 
 def test_dytsi_table_loads_with_the_documented_physics() -> None:

@@ -27,7 +27,7 @@ from sim_core.track import SinusoidalTrack
 
 @pytest.fixture(scope='module')
 def dtu_contact() -> HalfCarContact:
-    path = Path(__file__).resolve().parents[2].parent / 'shared/data/dtu-rsgeo/RSGEO_1o40.dat'
+    path = Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat'
     return contact_from_rsgeo(load_rsgeo_table(path))
 
 

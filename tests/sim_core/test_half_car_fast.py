@@ -21,7 +21,7 @@ from sim_core.half_car_fast import simulate_fast
 from sim_core.profiles import rail_60e1, wheel_s1002
 from sim_core.track import RailGeometry, SinusoidalTrack
 
-TABLE = Path(__file__).resolve().parents[2].parent / 'shared/data/dtu-rsgeo/RSGEO_1o40.dat'
+TABLE = Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat'
 
 
 @pytest.fixture(scope='module')

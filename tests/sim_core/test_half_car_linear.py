@@ -26,7 +26,7 @@ from sim_core.half_car_linear import (
 )
 from sim_core.track import SinusoidalTrack
 
-TABLE = Path(__file__).resolve().parents[2].parent / 'shared/data/dtu-rsgeo/RSGEO_1o40.dat'
+TABLE = Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat'
 SPEED = 30.0
 
 

@@ -21,7 +21,7 @@ from sim_core.nonlinear_wheelset_fast import simulate_fast
 from sim_core.nonlinear_wheelset_stability import hunting_branch, linear_critical_speed, linearise
 from sim_core.track import SinusoidalTrack
 
-TABLE = Path(__file__).resolve().parents[2].parent / 'shared/data/dtu-rsgeo/RSGEO_1o40.dat'
+TABLE = Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat'
 TRACK = SinusoidalTrack(
     alignment_amplitude_m=0.003, alignment_wavelength_m=25.0, gauge_amplitude_m=0.0, run_in_m=20.0
 )

@@ -24,7 +24,7 @@ from sim_core.profiles import (
     wheel_s1002,
 )
 
-DATA = Path(__file__).resolve().parents[2].parent / 'shared' / 'data'
+DATA = Path(__file__).resolve().parents[1] / 'data'
 PRW = DATA / 'profiles' / 'MBench_S1002_v3.prw'
 PRR = DATA / 'profiles' / 'MBench_UIC60_v3.prr'
 

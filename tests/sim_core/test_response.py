@@ -13,7 +13,7 @@ from sim_core.half_car_fast import simulate_fast
 from sim_core.response import ResponseClass, classify_response, zero_one_test
 from sim_core.track import SinusoidalTrack
 
-TABLE = Path(__file__).resolve().parents[2].parent / 'shared/data/dtu-rsgeo/RSGEO_1o40.dat'
+TABLE = Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat'
 LAMBDA_M = 10.0
 SPACING_M = 0.25
 S_M = np.arange(0.0, 1500.0, SPACING_M)

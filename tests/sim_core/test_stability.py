@@ -12,7 +12,7 @@ from sim_core.half_car_fast import simulate_fast
 from sim_core.stability import hunting_branch, least_damped_mode, linear_critical_speed, linearise
 from sim_core.track import SinusoidalTrack
 
-TABLE = Path(__file__).resolve().parents[2].parent / 'shared/data/dtu-rsgeo/RSGEO_1o40.dat'
+TABLE = Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat'
 STRAIGHT = SinusoidalTrack(alignment_amplitude_m=0.0)
 
 

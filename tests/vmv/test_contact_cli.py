@@ -9,7 +9,7 @@ import pytest
 
 from vmv.contact_cli import add_parsers
 
-DATA = Path(__file__).resolve().parents[2].parent / 'shared' / 'data'
+DATA = Path(__file__).resolve().parents[1] / 'data'
 
 
 def run(argv: list[str]) -> int:

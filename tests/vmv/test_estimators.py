@@ -69,7 +69,7 @@ def test_batch_only_methods_have_no_streaming_form() -> None:
 
 # --- the half car: the estimators take its model -------------------------------------------
 
-HALF_CAR_TABLE = REPO.parent / 'shared' / 'data' / 'dtu-rsgeo' / 'RSGEO_1o40.dat'
+HALF_CAR_TABLE = REPO / 'data' / 'dtu-rsgeo' / 'RSGEO_1o40.dat'
 
 
 def _half_car_scenario(wavelength_m: float, amplitude_m: float) -> Any:

@@ -12,7 +12,7 @@ from vmv import ScenarioError, scenario_from_flat
 from vmv.errors import VehicleStoppedError
 from vmv.offline import run_offline
 
-TABLE = Path(__file__).resolve().parents[2].parent / 'shared/data/dtu-rsgeo/RSGEO_1o40.dat'
+TABLE = Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat'
 BASE = {
     'scenario': 'half_car',
     'vehicle_model': 'half_car',

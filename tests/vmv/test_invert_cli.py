@@ -7,7 +7,7 @@ import pytest
 
 from vmv.cli import main
 
-TABLE = Path(__file__).resolve().parents[2].parent / 'shared/data/dtu-rsgeo/RSGEO_1o40.dat'
+TABLE = Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat'
 
 
 def _scenario(tmp_path: Path, vehicle: str = 'half_car', noise: float = 1e-4) -> Path:

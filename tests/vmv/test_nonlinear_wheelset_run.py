@@ -9,7 +9,7 @@ import pytest
 from vmv import ScenarioError, scenario_from_flat
 from vmv.nonlinear_wheelset_run import nonlinear_wheelset_model, simulate_nonlinear_wheelset
 
-TABLE = Path(__file__).resolve().parents[2].parent / 'shared/data/dtu-rsgeo/RSGEO_1o40.dat'
+TABLE = Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat'
 BASE = {
     'scenario': 'nonlinear_wheelset',
     'half_car_contact_table': str(TABLE),

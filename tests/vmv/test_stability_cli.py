@@ -10,7 +10,7 @@ from vmv.errors import ScenarioError
 from vmv.stability_cli import load_half_car_case
 
 CASES = Path(__file__).resolve().parents[2] / 'config' / 'cases'
-TABLE = Path(__file__).resolve().parents[2].parent / 'shared/data/dtu-rsgeo/RSGEO_1o40.dat'
+TABLE = Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat'
 
 
 def _case(tmp_path: Path, body: str) -> Path:

@@ -138,7 +138,7 @@ def test_paper_cases_are_matched_to_tasks_and_judged(tmp_path: Path) -> None:
 def test_a_task_whose_vehicle_derails_is_a_stopped_run_not_a_failure() -> None:
     from vmv.study import Task
 
-    table = Path(__file__).resolve().parents[2].parent / 'shared/data/dtu-rsgeo/RSGEO_1o40.dat'
+    table = Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat'
     flat = {
         'scenario': 'derails',
         'vehicle_model': 'half_car',

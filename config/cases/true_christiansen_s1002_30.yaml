@@ -1,0 +1,34 @@
+# Seed 002's half car at 30 m/s (true_christiansen_30) on the project's own contact instead
+# of DTU's table: new S1002 wheels on 60E1 rails inclined 1:40, built from the profiles (flange
+# contact from |y| = 6.2 mm, equivalent conicity 0.36 at 1 mm). The named alternative to the
+# seed-002 default: here the linear / nonlinear critical speeds are 61.6 / 33.1 m/s (DTU table:
+# 132.8 / 70.9 m/s), so 60 m/s lies between them, as in the seed, but 30 m/s only just below the
+# fold. `vmv stability true_christiansen_s1002_30 --json`
+/**:
+  ros__parameters:
+    scenario: true_christiansen_s1002_30
+    half_car:
+      speed_m_s: 30.0
+      distance_m: 3000.0
+      spacing_m: 0.25
+      contact:
+        table: s1002_60e1
+      vehicle:
+        creep_law: shen_hedrick_elkins
+        friction_coefficient: 0.15
+      track:
+        alignment_wavelength_m: 10.0
+        alignment_amplitude_m: 0.0025
+        gauge_amplitude_m: 0.0
+        run_in_m: 40.0
+      variants:
+        centreline:
+          alignment_wavelength_m: 10.0
+          alignment_amplitude_m: 0.0025
+        gauge:
+          alignment_amplitude_m: 0.0
+          gauge_wavelength_m: 5.0
+          gauge_amplitude_m: 0.006
+      stability:
+        scan_speeds_m_s: [10.0, 250.0, 25]
+        ramp_m_s2: -0.5
