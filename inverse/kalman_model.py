@@ -43,7 +43,7 @@ from inverse.wiener import NOISE_FLOOR_M, NOISE_FLOOR_RAD
 from sim_core.linear_wheelset import LinearWheelset
 from sim_core.sensor import AxleSensor
 
-__all__ = ['KalmanParams', 'drift_walk']
+__all__ = ['KalmanParams', 'SensorBiasWalks', 'drift_walk']
 
 #: The model's floors q_0 [unit/√m] and σ_0 of eq. (1), the defaults of the bias fields.
 YAW_BIAS_WALK_FLOOR = 1e-7
@@ -57,6 +57,53 @@ def drift_walk(
 ) -> float:
     """Random-walk intensity in distance (q² + 2σ²/τ)/v [unit²/m] of eq. (1), without the floor."""
     return (walk_per_sqrt_s**2 + 2.0 * drift_std**2 / drift_time_s) / speed_m_s
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class SensorBiasWalks:
+    """The bias random walks q_b and priors σ_b0 of eq. (1) for the yaw and lateral channels."""
+
+    yaw_walk_rad_per_sqrt_m: float
+    yaw_std_rad: float
+    lateral_walk_m_per_sqrt_m: float
+    lateral_std_m: float
+    lateral_drifts: bool  # the sensor's lateral channel drifts (worth a lateral bias state)
+
+    @classmethod
+    def from_sensor(
+        cls, sensor: AxleSensor, speed_m_s: float, *, sensor_drift: bool = True
+    ) -> 'SensorBiasWalks':
+        """Eq. (1) from the sensor's drift at ``speed_m_s``; the floors only without drift."""
+        yaw_walk, yaw_std = YAW_BIAS_WALK_FLOOR, YAW_BIAS_STD_FLOOR
+        lateral_walk, lateral_std = LATERAL_BIAS_WALK_FLOOR, LATERAL_BIAS_STD_FLOOR
+        if sensor_drift and speed_m_s > 0:
+            yaw_walk = math.sqrt(
+                yaw_walk**2
+                + drift_walk(
+                    speed_m_s,
+                    sensor.yaw_drift_rad_per_sqrt_s,
+                    sensor.yaw_drift_std_rad,
+                    sensor.yaw_drift_time_s,
+                )
+            )
+            yaw_std = math.hypot(yaw_std, sensor.yaw_drift_std_rad)
+            lateral_walk = math.sqrt(
+                lateral_walk**2
+                + drift_walk(
+                    speed_m_s,
+                    sensor.lateral_drift_m_per_sqrt_s,
+                    sensor.lateral_drift_std_m,
+                    sensor.lateral_drift_time_s,
+                )
+            )
+            lateral_std = math.hypot(lateral_std, sensor.lateral_drift_std_m)
+        return cls(
+            yaw_walk_rad_per_sqrt_m=yaw_walk,
+            yaw_std_rad=yaw_std,
+            lateral_walk_m_per_sqrt_m=lateral_walk,
+            lateral_std_m=lateral_std,
+            lateral_drifts=sensor.lateral_drift_m_per_sqrt_s > 0 or sensor.lateral_drift_std_m > 0,
+        )
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -138,30 +185,10 @@ class KalmanParams:
         and the lateral bias is estimated when ``estimate_lateral_bias`` is None and the sensor
         drifts laterally; without it the filter ignores drift (the model's floors only).
         """
-        yaw_walk, yaw_std = YAW_BIAS_WALK_FLOOR, YAW_BIAS_STD_FLOOR
-        lateral_walk, lateral_std = LATERAL_BIAS_WALK_FLOOR, LATERAL_BIAS_STD_FLOOR
-        lateral_drifts = sensor.lateral_drift_m_per_sqrt_s > 0 or sensor.lateral_drift_std_m > 0
-        if sensor_drift and speed_m_s > 0:
-            yaw_walk = math.sqrt(
-                yaw_walk**2
-                + drift_walk(
-                    speed_m_s,
-                    sensor.yaw_drift_rad_per_sqrt_s,
-                    sensor.yaw_drift_std_rad,
-                    sensor.yaw_drift_time_s,
-                )
-            )
-            yaw_std = math.hypot(yaw_std, sensor.yaw_drift_std_rad)
-            lateral_walk = math.sqrt(
-                lateral_walk**2
-                + drift_walk(
-                    speed_m_s,
-                    sensor.lateral_drift_m_per_sqrt_s,
-                    sensor.lateral_drift_std_m,
-                    sensor.lateral_drift_time_s,
-                )
-            )
-            lateral_std = math.hypot(lateral_std, sensor.lateral_drift_std_m)
+        walks = SensorBiasWalks.from_sensor(sensor, speed_m_s, sensor_drift=sensor_drift)
+        yaw_walk, yaw_std = walks.yaw_walk_rad_per_sqrt_m, walks.yaw_std_rad
+        lateral_walk, lateral_std = walks.lateral_walk_m_per_sqrt_m, walks.lateral_std_m
+        lateral_drifts = walks.lateral_drifts
         if estimate_lateral_bias is None:
             estimate_lateral_bias = sensor_drift and lateral_drifts
         return cls(

@@ -7,6 +7,7 @@
 | wiener | no | multi-channel Wiener deconvolution with the linear wheelset (inverse/wiener.py) |
 | kalman | yes | augmented-state Kalman filter with fixed-lag smoothing (estimator.kalman_lag_m) |
 | kalman_rts | no | the same filter with the full Rauch–Tung–Striebel smoother over the run |
+| kalman_full | no | steady-state Kalman/RTS on the vehicle's full linearised state space (inverse/kalman_state_space.py) |
 
 A method's batch result is what its streaming form publishes (the streaming estimator is run over
 the recorded measurement), so a report's recomputed methods compare like with like. Every method
@@ -25,7 +26,10 @@ sensor noise; its model of the vehicle follows ``scenario.vehicle_model``:
   the half car's wheelset mass and yaw inertia, its primary suspension with the frame held
   straight, the table's Hertz and Kalker values at the static load, and the conicity at
   :data:`KALMAN_AMPLITUDE_M`): consistent, but reduced — the frame, the trailing wheelset,
-  gravitational stiffness and spin creep are missing.
+  gravitational stiffness and spin creep are missing;
+  kalman_full — the half car's whole linearisation about its equilibrium (30 states, both
+  wheelsets, the trailing one a wheelbase later), the linear baseline with nothing left out but
+  the nonlinearity itself. For the nonlinear single wheelset it is the equivalent wheelset's.
 """
 
 from dataclasses import dataclass, replace
@@ -38,6 +42,11 @@ from numpy.typing import NDArray
 
 from inverse import EstimatorError, EstimatorParams, KinematicEstimator, estimate_batch
 from inverse.kalman import KalmanEstimator, KalmanParams, kalman_smooth, nis_consistency
+from inverse.kalman_state_space import (
+    StateSpaceKalmanParams,
+    TrackInputVehicle,
+    state_space_smooth,
+)
 from inverse.kinematic import ConicityCurve
 from inverse.wiener import LinearVehicleModel, WienerParams, wiener_batch
 from sim_core.linear_wheelset import LinearWheelset
@@ -51,10 +60,11 @@ __all__ = [
     'batch_estimate',
     'kinematic_model',
     'nis_health',
+    'state_space_vehicle',
     'streaming_estimator',
 ]
 
-METHOD_NAMES = ('raw', 'kinematic', 'wiener', 'kalman', 'kalman_rts')
+METHOD_NAMES = ('raw', 'kinematic', 'wiener', 'kalman', 'kalman_rts', 'kalman_full')
 STREAMING = ('raw', 'kinematic', 'kalman')
 #: Amplitude of the wheelset relative to the rails at which the Kalman filter's equivalent linear
 #: wheelset takes the half car's conicity [m].
@@ -161,6 +171,37 @@ def _kalman_params(scenario: Any, lag_samples: int) -> KalmanParams:
     )
 
 
+def state_space_vehicle(scenario: Any) -> TrackInputVehicle:
+    """The scenario's vehicle as a linear state space with the alignment as input."""
+    speed = scenario.run.speed_m_s
+    if getattr(scenario, 'vehicle_model', '') == 'half_car':
+        from sim_core.half_car import STATE_NAMES
+        from sim_core.half_car_linear import TRACK_COMPONENTS, linearise_track_input
+
+        response = _half_car_models(scenario.half_car, scenario.half_car_contact_table)[0]
+        linear = linearise_track_input(response.model, speed)
+        weights = np.array(TRACK_COMPONENTS['alignment'])
+        return TrackInputVehicle(
+            state_matrix=linear.state_matrix,
+            lead_input=linear.rail_input[:, :2] @ weights,
+            trail_input=linear.rail_input[:, 2:] @ weights,
+            trail_delay_m=linear.wheelbase_m,
+            lateral_index=STATE_NAMES.index('wheelset_1/lateral'),
+            yaw_index=STATE_NAMES.index('wheelset_1/yaw'),
+            speed_m_s=speed,
+        )
+    A, B = equivalent_wheelset(scenario).state_matrices(speed)
+    return TrackInputVehicle(
+        state_matrix=A,
+        lead_input=B,
+        trail_input=np.zeros_like(B),
+        trail_delay_m=0.0,
+        lateral_index=0,
+        yaw_index=1,
+        speed_m_s=speed,
+    )
+
+
 def streaming_estimator(scenario: Any, method: str | None = None) -> StreamingEstimator:
     """The streaming estimator ``method`` (default: the scenario's) for the node."""
     method = method or scenario.estimator.method
@@ -213,6 +254,22 @@ def batch_estimate(
             level_m=level,
             alignment_std_m=result.alignment_std_m,
             nis=result.nis,
+        )
+    if method == 'kalman_full':
+        state_space = StateSpaceKalmanParams.from_parts(
+            vehicle=state_space_vehicle(scenario),
+            spacing_m=scenario.estimator_params('kinematic').spacing_m,
+            sensor=scenario.sensor,
+        )
+        full = state_space_smooth(state_space, lateral_m, yaw_rad)
+        _, level = estimate_batch(
+            scenario.estimator_params('kinematic'), lateral_m, yaw_rad, vertical_m
+        )
+        return BatchEstimate(
+            alignment_m=full.alignment_m,
+            level_m=level,
+            alignment_std_m=full.alignment_std_m,
+            nis=full.nis,
         )
     raise EstimatorError(f'unknown estimator {method!r}; known: {METHOD_NAMES}')
 

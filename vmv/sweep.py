@@ -91,7 +91,7 @@ def _cluster(workers: int, scheduler: str | None) -> Any:
         threads_per_worker=1,
         processes=True,
         host='127.0.0.1',
-        dashboard_address=None,
+        dashboard_address='127.0.0.1:0',  # loopback, any free port: studies may run side by side
     )
     return Client(cluster), cluster
 
