@@ -48,7 +48,7 @@ from inverse.kalman_state_space import (
     state_space_smooth,
 )
 from inverse.kinematic import ConicityCurve
-from inverse.wiener import LinearVehicleModel, WienerParams, wiener_batch
+from inverse.wiener import LinearVehicleModel, WienerParams, vehicle_response, wiener_batch
 from sim_core.linear_wheelset import LinearWheelset
 
 __all__ = [
@@ -57,6 +57,7 @@ __all__ = [
     'STREAMING',
     'BatchEstimate',
     'StreamingEstimator',
+    'alignment_response',
     'batch_estimate',
     'kinematic_model',
     'nis_health',
@@ -132,6 +133,11 @@ def _linear_model(scenario: Any) -> LinearWheelset | LinearVehicleModel:
         )[0]
         return response
     return equivalent_wheelset(scenario)
+
+
+def alignment_response(scenario: Any, omega_rad_m: NDArray[np.float64]) -> NDArray[np.complex128]:
+    """[H_y, H_ψ] (n, 2) of the scenario's linear vehicle model (Wiener's and kalman_full's)."""
+    return vehicle_response(_linear_model(scenario), scenario.run.speed_m_s, omega_rad_m)
 
 
 def equivalent_wheelset(scenario: Any) -> LinearWheelset:

@@ -189,6 +189,51 @@ def _motion_map(
     return path
 
 
+def trust_table(rows: list[dict[str, Any]]) -> list[str]:
+    """Confusion table of the truth-free trust flag against the D1 verdict, over every window
+    of every run, per estimator (the columns ``<method>.alignment.windows.<flag>.<verdict>``)."""
+    from vmv.sweep import trust_label
+
+    methods = sorted({k.split('.')[0] for r in rows for k in r if '.alignment.windows.' in k})
+    if not methods:
+        return []
+    lines = [
+        '## Trust flag against the D1 verdict, over all 200 m windows',
+        '',
+        '| estimator | fail, untrusted | fail, trusted | pass, untrusted | pass, trusted | '
+        'fails flagged | passes flagged |',
+        '|---|---|---|---|---|---|---|',
+    ]
+
+    def count(method: str, trusted: bool, verdict: str) -> int:
+        key = f'{method}.alignment.windows.{trust_label(trusted)}.{verdict}'
+        return int(sum(r.get(key) or 0 for r in rows))
+
+    def share(part: int, whole: int) -> str:
+        return f'{part / whole:.0%}' if whole else '—'
+
+    totals = [0, 0, 0, 0]
+    for method in methods:
+        cells = [
+            count(method, False, 'fail'),
+            count(method, True, 'fail'),
+            count(method, False, 'pass'),
+            count(method, True, 'pass'),
+        ]
+        totals = [t + c for t, c in zip(totals, cells, strict=True)]
+        lines.append(_trust_row(method, cells, share))
+    lines += [_trust_row('**all**', totals, share), '']
+    return lines
+
+
+def _trust_row(name: str, cells: list[int], share: Any) -> str:
+    fail_u, fail_t, pass_u, pass_t = cells
+    return (
+        f'| {name} | {fail_u} | {fail_t} | {pass_u} | {pass_t} | '
+        f'{share(fail_u, fail_u + fail_t)} | {share(pass_u, pass_u + pass_t)} |'
+    )
+
+
 def study_markdown(
     study: Study, rows: list[dict[str, Any]], maps: list[Path], wall_s: float
 ) -> str:
@@ -216,6 +261,7 @@ def study_markdown(
         lines.append('')
     if study.paper:
         lines += ['## The paper beside the project', '', *paper_table(study.paper, rows), '']
+    lines += trust_table(ok)
     motion = [p for p in maps if p.name.startswith('motion_')]
     if motion:
         lines += [

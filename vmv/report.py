@@ -28,11 +28,21 @@ from inverse.metrics import (
     section_std,
     sinusoid_amplitude,
 )
+from inverse.trust import (
+    TrustRule,
+    nis_windows,
+    optimal_error_rms,
+    unexplained_fraction,
+    unobservable_fraction,
+    window_slices,
+)
+from inverse.wiener import NOISE_FLOOR_M, NOISE_FLOOR_RAD
 from sim_core.response import classify_response
 from vmv.errors import PipelineError, VehicleStoppedError
 from vmv.estimators import (
     METHOD_NAMES,
     BatchEstimate,
+    alignment_response,
     batch_estimate,
     equivalent_wheelset,
     nis_health,
@@ -308,6 +318,7 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
         )
     }
     estimators: dict[str, Any] = {}
+    results: dict[str, BatchEstimate] = {}
     for method in sorted(METHOD_NAMES, key=lambda m: m != live):
         if method == live and published is not None:
             result, source = published, ESTIMATE.name
@@ -317,6 +328,7 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
                 first,
             )
             source = f'recomputed from {MEASUREMENT.name}'
+        results[method] = result
         alignment_estimate, level_estimate = result.alignment_m[steady], result.level_m[steady]
         entry: dict[str, Any] = {
             'source': source,
@@ -369,6 +381,12 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
                     'phase_rad': math.atan2(ratio.imag, ratio.real),
                 }
         estimators[method] = entry
+    trust = TrustRule()
+    windows = window_slices(int(steady.sum()), spacing, trust.window_m)
+    if windows:
+        _add_windows(
+            estimators, results, scenario, steady, s_m, alignment, lateral, yaw, windows, trust
+        )
     response = _response(
         forcing,
         _on_grid(bag, STATE.name, 'wheelset_1/lateral', grid)[steady],
@@ -391,7 +409,64 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
         'response': response,
         'estimators': estimators,
         'verdict_rule': rule.describe(),
+        'trust_rule': TrustRule().describe(),
     }
+
+
+def _add_windows(
+    estimators: dict[str, Any],
+    results: dict[str, BatchEstimate],
+    scenario: Scenario,
+    steady: NDArray[np.bool_],
+    s_m: NDArray[np.float64],
+    alignment: NDArray[np.float64],
+    lateral: NDArray[np.float64],
+    yaw: NDArray[np.float64],
+    windows: list[slice],
+    trust: TrustRule,
+) -> None:
+    """``alignment.windows`` of every estimator: the truth-free trust flag (inverse/trust.py)
+    beside the truth-based D1 verdict of the same window."""
+    spacing = float(s_m[1] - s_m[0])
+    full = results['kalman_full'].nis
+    nis = nis_windows(full[steady], windows) if full is not None else np.full(len(windows), np.nan)
+    omega = np.asarray(
+        2.0 * math.pi * np.fft.rfftfreq(int(steady.sum()), spacing), dtype=np.float64
+    )
+    response = alignment_response(scenario, omega)
+    sensor = scenario.sensor
+    noise = (
+        max(sensor.lateral_noise_std_m, NOISE_FLOOR_M),
+        max(sensor.yaw_noise_std_rad, NOISE_FLOOR_RAD),
+    )
+    best_error_m = optimal_error_rms(response, omega, noise, spacing)
+    rule = VerdictRule()
+    s_steady = s_m[steady]
+    for method, result in results.items():
+        estimate = result.alignment_m[steady]
+        unexplained = unexplained_fraction(
+            estimate, lateral[steady], yaw[steady], response, spacing, windows
+        )
+        unobservable = unobservable_fraction(estimate, best_error_m, spacing, windows)
+        entries = []
+        for window, nis_mean, fraction, hidden in zip(
+            windows, nis, unexplained, unobservable, strict=True
+        ):
+            verdict = band_table(
+                alignment[window], estimate[window], spacing, {'D1': BANDS['D1']}, rule
+            )['D1']['verdict']
+            entries.append(
+                {
+                    'start_m': float(s_steady[window.start]),
+                    'end_m': float(s_steady[window.stop - 1] + spacing),
+                    'trusted': trust.trusted(float(nis_mean), float(fraction), float(hidden)),
+                    'verdict': verdict,
+                    'nis_mean': None if math.isnan(nis_mean) else float(nis_mean),
+                    'unexplained': float(fraction),
+                    'unobservable': float(hidden),
+                }
+            )
+        estimators[method]['alignment']['windows'] = entries
 
 
 def _fmt(value: Any, scale: float = 1.0, digits: int = 3) -> str:

@@ -22,7 +22,12 @@ from typing import IO, Any
 from vmv.errors import VehicleStoppedError
 from vmv.study import Study, Task
 
-__all__ = ['flatten_report', 'run_study', 'run_task', 'write_table']
+__all__ = ['flatten_report', 'run_study', 'run_task', 'trust_label', 'write_table']
+
+
+def trust_label(trusted: bool) -> str:
+    """Column word of a window's trust flag."""
+    return 'trusted' if trusted else 'untrusted'
 
 
 def flatten_report(report: dict[str, Any]) -> dict[str, Any]:
@@ -38,6 +43,12 @@ def flatten_report(report: dict[str, Any]) -> dict[str, Any]:
             forcing = entry[channel].get('forcing')
             for name, value in (forcing or {}).items():
                 row[f'{method}.{channel}.forcing.{name}'] = value
+        windows = entry['alignment'].get('windows', [])
+        for trusted in (True, False):
+            for verdict in ('pass', 'fail', 'no-signal'):
+                row[f'{method}.alignment.windows.{trust_label(trusted)}.{verdict}'] = sum(
+                    w['trusted'] == trusted and w['verdict'] == verdict for w in windows
+                )
     row['dropped'] = report['dropped']
     row['stopped'] = report.get('stopped', '')  # why and where the vehicle stopped early
     return row

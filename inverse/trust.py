@@ -1,0 +1,187 @@
+"""A truth-free trust flag per window: does the estimate explain the measurement, and does the
+vehicle's linear model explain the measurement at all?
+
+Two indicators per window of the record (200 m by default), both from the measurement alone:
+
+1. **Model consistency** (one value per window, shared by every estimator): the mean normalised
+   innovation squared of the steady-state Kalman filter on the vehicle's full linearised state
+   space (:mod:`inverse.kalman_state_space`). Where the vehicle moves as its linearisation
+   says, the NIS is χ²(2) with mean 2; flange contact, wheel unloading, a hunting limit cycle or a
+   conicity far from the linearisation's make the one-step predictions wrong and the mean NIS
+   grow. No estimator built on a linear model is to be trusted where that model fails.
+2. **Explanation of the measurement** (per estimator): the estimated alignment â is passed
+   through the vehicle's alignment transfer functions H_y(Ω), H_ψ(Ω) (the same linearisation)
+   and compared with the measured lateral displacement and yaw in the D1 band; the residual RMS
+   over the measured RMS, the larger of the two channels, is the fraction of the measured motion
+   that the estimate leaves unexplained. A naive estimate (the raw wheelset displacement where
+   the wheelset does not follow the track) leaves much unexplained; a consistent one little.
+
+3. **Observability** (one value per window, shared): the D1 error RMS that the best linear
+   estimator could reach from this measurement, from its posterior error spectrum (one-sided, in
+   the wavenumber Ω, a the alignment with prior S_a of the German spectrum, measurement m = H a +
+   n with white sensor noise of spectrum N = diag(σ_y², σ_ψ²) Δs/π)::
+
+       S_e(Ω) = S_a / (1 + S_a Hᴴ N⁻¹ H),      e_D1² = ∫_D1 S_e dΩ,
+
+   over the D1 RMS of the estimate in the window. Where the wheelset barely responds to the
+   track (a flat contact, a wavelength the vehicle filters out) e_D1 is as large as the track
+   itself and no method can recover it, however well its model fits.
+
+An estimate is trusted in a window when the three indicators are below the thresholds of
+:class:`TrustRule`. The thresholds are a choice, set by measurement on runs
+whose truth is known (see the rule's docstring) and reported with every report.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from inverse.errors import EstimatorError, require_positive
+from inverse.metrics import BANDS, band_pass
+from inverse.shaping import GERMAN_LOW_A, german_alignment_psd
+
+__all__ = [
+    'TrustRule',
+    'nis_windows',
+    'optimal_error_rms',
+    'unexplained_fraction',
+    'unobservable_fraction',
+    'window_slices',
+]
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class TrustRule:
+    """Thresholds of the trust flag: mean NIS per window and unexplained measured fraction.
+
+    The defaults were set on the German-low random track under the linear wheelset and the
+    half car (DTU table and S1002, full and 0.2 amplitude) and checked on seed 002's study: a mean
+    NIS up to 4 (twice χ²(2)'s mean: correlated innovations of a slightly wrong model) and an
+    unexplained fraction up to 0.3 of the measured D1 motion.
+    """
+
+    window_m: float = 200.0
+    max_nis_mean: float = 3.0
+    max_unexplained: float = 0.5
+    max_unobservable: float = 0.5
+
+    def __post_init__(self) -> None:
+        require_positive(self, 'window_m', 'max_nis_mean', 'max_unexplained', 'max_unobservable')
+
+    def trusted(self, nis_mean: float, unexplained: float, unobservable: float) -> bool:
+        """The flag for one window's indicators (a NaN indicator is never trusted)."""
+        return bool(
+            nis_mean <= self.max_nis_mean
+            and unexplained <= self.max_unexplained
+            and unobservable <= self.max_unobservable
+        )
+
+    def describe(self) -> str:
+        """The rule in words, for reports."""
+        return (
+            f'trusted if, per {self.window_m:g} m window, the mean NIS of the full linear model '
+            f'is <= {self.max_nis_mean:g}, the estimate leaves <= {self.max_unexplained:.0%} of '
+            f"the measured D1 motion unexplained and the best linear estimator's D1 error is "
+            f'<= {self.max_unobservable:.0%} of the estimated D1 RMS'
+        )
+
+
+def window_slices(samples: int, spacing_m: float, window_m: float) -> list[slice]:
+    """Consecutive whole windows of ``window_m`` over ``samples`` (the remainder is dropped)."""
+    per = round(window_m / spacing_m)
+    if per < 64:
+        raise EstimatorError(f'a window of {window_m} m holds {per} samples; need at least 64')
+    return [slice(k * per, (k + 1) * per) for k in range(samples // per)]
+
+
+def nis_windows(nis: Array, windows: list[slice]) -> Array:
+    """Mean NIS per window (NaN where the window has no finite NIS)."""
+    values = np.asarray(nis, dtype=np.float64)
+    means = np.full(len(windows), np.nan)
+    for i, window in enumerate(windows):
+        finite = values[window][np.isfinite(values[window])]
+        if finite.size:
+            means[i] = float(finite.mean())
+    return means
+
+
+def _respond(estimate: Array, H: NDArray[np.complex128], spacing_m: float) -> Array:
+    """The vehicle's response to the alignment ``estimate`` through H at the rfft wavenumbers."""
+    spectrum = np.fft.rfft(estimate - estimate.mean())
+    return np.asarray(np.fft.irfft(spectrum * H, n=estimate.size), dtype=np.float64)
+
+
+def unexplained_fraction(
+    estimate_m: Array,
+    lateral_m: Array,
+    yaw_rad: Array,
+    response: NDArray[np.complex128],
+    spacing_m: float,
+    windows: list[slice],
+    band: tuple[float, float] = BANDS['D1'],
+) -> Array:
+    """Per window, the D1 residual RMS of the measurement not explained by ``estimate_m``.
+
+    Parameters
+    ----------
+    estimate_m, lateral_m, yaw_rad : (n,) estimated alignment [m], measured y [m] and ψ [rad]
+    response : (n // 2 + 1, 2) [H_y, H_ψ] of the vehicle at ``np.fft.rfftfreq(n, spacing_m)``
+        wavenumbers (2π k rad/m)
+    windows : slices of :func:`window_slices`
+    """
+    estimate = np.asarray(estimate_m, dtype=np.float64)
+    if not (estimate.shape == np.shape(lateral_m) == np.shape(yaw_rad)) or estimate.ndim != 1:
+        raise EstimatorError('estimate, lateral and yaw must be 1-D of equal length')
+    if response.shape != (estimate.size // 2 + 1, 2):
+        raise EstimatorError(
+            f'response must have shape ({estimate.size // 2 + 1}, 2), got {response.shape}'
+        )
+    fractions = np.zeros(len(windows))
+    for channel, measured in enumerate((lateral_m, yaw_rad)):
+        measured_band = band_pass(np.asarray(measured, dtype=np.float64), spacing_m, *band)
+        explained = band_pass(
+            _respond(estimate, response[:, channel], spacing_m), spacing_m, *band
+        )
+        for i, window in enumerate(windows):
+            scale = float(np.sqrt(np.mean(measured_band[window] ** 2)))
+            residual = float(np.sqrt(np.mean((measured_band[window] - explained[window]) ** 2)))
+            ratio = residual / scale if scale > 0 else np.inf
+            fractions[i] = max(fractions[i], ratio)
+    return fractions
+
+
+def optimal_error_rms(
+    response: NDArray[np.complex128],
+    omega_rad_m: Array,
+    noise_std: tuple[float, float],
+    spacing_m: float,
+    band: tuple[float, float] = BANDS['D1'],
+    spectrum_a: float = GERMAN_LOW_A,
+) -> float:
+    """e_band [m]: RMS error of the best linear estimate of the alignment in ``band`` (module
+    docstring, indicator 3), from [H_y, H_ψ] (k, 2) at the uniformly spaced ``omega_rad_m`` (k,)."""
+    omega = np.asarray(omega_rad_m, dtype=np.float64)
+    shortest, longest = band
+    inside = (omega >= 2.0 * np.pi / longest) & (omega <= 2.0 * np.pi / shortest)
+    if inside.sum() < 2:
+        raise EstimatorError(f'the wavenumber grid resolves band {band} with fewer than 2 points')
+    prior = german_alignment_psd(omega[inside], spectrum_a)
+    noise = np.asarray(noise_std, dtype=np.float64) ** 2 * spacing_m / np.pi
+    information = np.sum(np.abs(response[inside]) ** 2 / noise, axis=1)
+    error = prior / (1.0 + prior * information)
+    return float(np.sqrt(np.sum(error) * (omega[1] - omega[0])))
+
+
+def unobservable_fraction(
+    estimate_m: Array, error_rms_m: float, spacing_m: float, windows: list[slice]
+) -> Array:
+    """Per window, ``error_rms_m`` over the D1 RMS of the estimate (inf where it is 0)."""
+    estimate_band = band_pass(np.asarray(estimate_m, dtype=np.float64), spacing_m, *BANDS['D1'])
+    fractions = np.empty(len(windows))
+    for i, window in enumerate(windows):
+        rms = float(np.sqrt(np.mean(estimate_band[window] ** 2)))
+        fractions[i] = error_rms_m / rms if rms > 0 else np.inf
+    return fractions

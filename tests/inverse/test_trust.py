@@ -1,0 +1,93 @@
+"""The trust flag's indicators against closed forms, and its refusals."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from inverse import EstimatorError
+from inverse.metrics import BANDS, band_pass
+from inverse.shaping import german_alignment_psd, sum_of_cosines
+from inverse.trust import (
+    TrustRule,
+    nis_windows,
+    optimal_error_rms,
+    unexplained_fraction,
+    unobservable_fraction,
+    window_slices,
+)
+
+SPACING = 0.25
+N = 4000
+
+
+def _track() -> np.ndarray:
+    return sum_of_cosines(SPACING * np.arange(N), np.random.default_rng(3), shortest_m=2.0)
+
+
+def _flat_response(gain: float, slope: float) -> np.ndarray:
+    H = np.empty((N // 2 + 1, 2), dtype=np.complex128)
+    H[:, 0], H[:, 1] = gain, slope
+    return H
+
+
+@pytest.mark.parametrize('scale', [1.0, 0.8, 0.5])
+def test_a_scaled_estimate_leaves_the_missing_fraction_unexplained(scale: float) -> None:
+    """With H = (g, h) constant, â = c a explains c of the measurement: |1 - c| is left."""
+    track = _track()
+    response = _flat_response(0.6, 0.02)
+    lateral, yaw = 0.6 * track, 0.02 * track
+    windows = window_slices(N, SPACING, 200.0)
+    fractions = unexplained_fraction(scale * track, lateral, yaw, response, SPACING, windows)
+    assert fractions == pytest.approx(abs(1.0 - scale), abs=1e-9)
+
+
+def test_the_best_error_is_the_prior_without_response_and_the_noise_with_a_strong_one() -> None:
+    omega = 2.0 * math.pi * np.fft.rfftfreq(40_000, SPACING)  # fine grid for the integral
+    shortest, longest = BANDS['D1']
+    band = (2.0 * math.pi / longest, 2.0 * math.pi / shortest)
+    prior_rms = math.sqrt(quad(german_alignment_psd, *band)[0])
+    silent = np.zeros((omega.size, 2), dtype=np.complex128)
+    assert optimal_error_rms(silent, omega, (1e-4, 1e-5), SPACING) == pytest.approx(
+        prior_rms, rel=2e-3
+    )
+    # |H|² / N ≫ 1/S_a: the error spectrum is N / |H|² (lateral channel only, H_y = 1)
+    strong = np.zeros((omega.size, 2), dtype=np.complex128)
+    strong[:, 0] = 1.0
+    sigma = 1e-6
+    noise_rms = sigma * math.sqrt(SPACING / math.pi * (band[1] - band[0]))
+    assert optimal_error_rms(strong, omega, (sigma, 1.0), SPACING) == pytest.approx(
+        noise_rms, rel=2e-3
+    )
+
+
+def test_unobservable_fraction_is_the_error_over_the_estimates_d1_rms() -> None:
+    track = _track()
+    windows = window_slices(N, SPACING, 200.0)
+    d1 = band_pass(track, SPACING, *BANDS['D1'])
+    expected = [1e-4 / np.sqrt(np.mean(d1[w] ** 2)) for w in windows]
+    assert unobservable_fraction(track, 1e-4, SPACING, windows) == pytest.approx(expected)
+
+
+def test_windows_nis_and_the_rule() -> None:
+    windows = window_slices(1000, SPACING, 100.0)
+    assert [(w.start, w.stop) for w in windows] == [(0, 400), (400, 800)]  # remainder dropped
+    nis = np.full(1000, 2.0)
+    nis[400:800] = np.nan
+    nis[0] = 6.0
+    means = nis_windows(nis, windows)
+    assert means[0] == pytest.approx(2.01)
+    assert math.isnan(means[1])
+    rule = TrustRule()
+    assert rule.trusted(2.0, 0.1, 0.1)
+    assert not rule.trusted(float('nan'), 0.1, 0.1)
+    assert not rule.trusted(2.0, 0.6, 0.1)
+    assert not rule.trusted(2.0, 0.1, 0.6)
+    assert not rule.trusted(3.5, 0.1, 0.1)
+    with pytest.raises(EstimatorError, match='holds 40 samples; need at least 64'):
+        window_slices(1000, SPACING, 10.0)
+    with pytest.raises(EstimatorError, match=r'response must have shape \(2001, 2\)'):
+        unexplained_fraction(
+            np.zeros(N), np.zeros(N), np.zeros(N), np.zeros((3, 2)), SPACING, windows
+        )

@@ -1,0 +1,48 @@
+"""report.json's alignment.windows: the truth-free trust flag beside each window's D1 verdict."""
+
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from vmv.offline import run_offline
+from vmv.scenario import load_scenario, scenario_from_flat
+
+CASES = Path(__file__).resolve().parents[2] / 'config' / 'cases'
+
+
+def _report(case: str, tmp_path: Path, **changes: Any) -> dict[str, Any]:
+    flat = {**load_scenario(CASES / f'{case}.yaml').flat(), **changes}
+    _, report = run_offline(scenario_from_flat(flat), tmp_path, plots=False, bag=False, live=False)
+    return report
+
+
+@pytest.mark.slow
+def test_linear_wheelset_windows_are_trusted_where_the_model_holds(tmp_path: Path) -> None:
+    report = _report('german_low_30', tmp_path, **{'run.distance_m': 1100.0})
+    evaluated_m = report['distance_m'] - report['evaluated_from_m']
+    for method, entry in report['estimators'].items():
+        windows = entry['alignment']['windows']
+        assert len(windows) == int(evaluated_m // 200.0), method
+        for before, after in zip(windows, windows[1:], strict=False):
+            assert after['start_m'] == pytest.approx(before['end_m'])
+        assert all(w['end_m'] - w['start_m'] == pytest.approx(200.0) for w in windows)
+    for method in ('wiener', 'kalman_full', 'kalman_rts'):
+        windows = report['estimators'][method]['alignment']['windows']
+        assert all(w['trusted'] and w['verdict'] == 'pass' for w in windows), method
+    # the wheelset does not follow the track: its raw displacement explains little of its yaw
+    raw = report['estimators']['raw']['alignment']['windows']
+    assert all(not w['trusted'] and w['verdict'] == 'fail' for w in raw)
+    assert all(w['unexplained'] > 1.0 for w in raw)
+    assert 'trusted if' in report['trust_rule']
+
+
+@pytest.mark.slow
+def test_no_linear_estimate_is_trusted_where_the_linearisation_fails(tmp_path: Path) -> None:
+    """S1002 on 60E1 is nonlinear from the first millimetre: the full linear model's one-step
+    predictions fail (mean NIS well above χ²(2)'s 2) and every window is untrusted."""
+    report = _report('german_low_30_half_car_s1002', tmp_path, **{'run.distance_m': 1100.0})
+    for method, entry in report['estimators'].items():
+        windows = entry['alignment']['windows']
+        assert windows, method
+        assert all(w['nis_mean'] > 4.0 and not w['trusted'] for w in windows), method
