@@ -1,5 +1,6 @@
 """report.json's alignment.windows: the truth-free trust flag beside each window's D1 verdict."""
 
+import itertools
 from pathlib import Path
 from typing import Any
 
@@ -24,7 +25,7 @@ def test_linear_wheelset_windows_are_trusted_where_the_model_holds(tmp_path: Pat
     for method, entry in report['estimators'].items():
         windows = entry['alignment']['windows']
         assert len(windows) == int(evaluated_m // 200.0), method
-        for before, after in zip(windows, windows[1:], strict=False):
+        for before, after in itertools.pairwise(windows):
             assert after['start_m'] == pytest.approx(before['end_m'])
         assert all(w['end_m'] - w['start_m'] == pytest.approx(200.0) for w in windows)
     for method in ('wiener', 'kalman_full', 'kalman_rts'):
