@@ -59,7 +59,9 @@ __all__ = [
     'StreamingEstimator',
     'alignment_response',
     'batch_estimate',
+    'estimator_half_car',
     'kinematic_model',
+    'model_description',
     'nis_health',
     'state_space_vehicle',
     'streaming_estimator',
@@ -128,9 +130,7 @@ def _linear_model(scenario: Any) -> LinearWheelset | LinearVehicleModel:
     """The Wiener estimator's vehicle: the linear wheelset, the linearised half car, or for the
     nonlinear single wheelset (frame held on the centreline) its equivalent linear wheelset."""
     if getattr(scenario, 'vehicle_model', '') == 'half_car':
-        response: LinearVehicleModel = _half_car_models(
-            scenario.half_car, scenario.half_car_contact_table
-        )[0]
+        response: LinearVehicleModel = _half_car_models(*estimator_half_car(scenario))[0]
         return response
     return equivalent_wheelset(scenario)
 
@@ -143,12 +143,61 @@ def alignment_response(scenario: Any, omega_rad_m: NDArray[np.float64]) -> NDArr
 def equivalent_wheelset(scenario: Any) -> LinearWheelset:
     """The linear wheelset of the scenario, or the half car's equivalent one (at 1 mm)."""
     if _is_half_car(scenario):
-        equivalent: LinearWheelset = _half_car_models(
-            scenario.half_car, scenario.half_car_contact_table
-        )[2]
+        equivalent: LinearWheelset = _half_car_models(*estimator_half_car(scenario))[2]
         return equivalent
+    e = scenario.estimator
     vehicle: LinearWheelset = scenario.vehicle
-    return vehicle
+    return replace(
+        vehicle,
+        mass_kg=vehicle.mass_kg * (1.0 + e.model_mass_error),
+        lateral_stiffness_n_per_m=vehicle.lateral_stiffness_n_per_m
+        * (1.0 + e.model_stiffness_error),
+        yaw_stiffness_n_m_per_rad=vehicle.yaw_stiffness_n_m_per_rad
+        * (1.0 + e.model_stiffness_error),
+        friction_coefficient=vehicle.friction_coefficient * (1.0 + e.model_friction_error),
+    )
+
+
+_PRIMARY_STIFFNESSES = (
+    'primary_lateral_stiffness_n_per_m',
+    'primary_longitudinal_stiffness_n_per_m',
+    'primary_vertical_stiffness_n_per_m',
+)
+
+
+def estimator_half_car(scenario: Any) -> tuple[Any, str]:
+    """The half car the estimators model: the simulator's, with the scenario's model errors
+    (``estimator.model_*``: primary stiffnesses, friction, wheelset mass, contact table)."""
+    e, params = scenario.estimator, scenario.half_car
+    stiffness = 1.0 + e.model_stiffness_error
+    params = replace(
+        params,
+        **{name: getattr(params, name) * stiffness for name in _PRIMARY_STIFFNESSES},
+        friction_coefficient=params.friction_coefficient * (1.0 + e.model_friction_error),
+        wheelset_mass_kg=params.wheelset_mass_kg * (1.0 + e.model_mass_error),
+    )
+    return params, e.model_contact_table or scenario.half_car_contact_table
+
+
+def model_description(scenario: Any) -> str:
+    """Which vehicle model the estimators used, for the report."""
+    e = scenario.estimator
+    errors = [
+        f'{label} {value:+.0%}'
+        for label, value in (
+            ('primary stiffness', e.model_stiffness_error),
+            ('friction coefficient', e.model_friction_error),
+            ('wheelset mass', e.model_mass_error),
+        )
+        if value
+    ]
+    if e.model_contact_table:
+        errors.append(f'contact table {e.model_contact_table}')
+    return (
+        "the simulated vehicle's own parameters"
+        if not errors
+        else ("the simulated vehicle's parameters with " + ', '.join(errors))
+    )
 
 
 def kinematic_model(scenario: Any, method: str) -> tuple[EstimatorParams, ConicityCurve | None]:
@@ -156,7 +205,7 @@ def kinematic_model(scenario: Any, method: str) -> tuple[EstimatorParams, Conici
     params = scenario.estimator_params(method)
     if not _is_half_car(scenario):
         return params, None
-    _, curve, wheelset = _half_car_models(scenario.half_car, scenario.half_car_contact_table)
+    _, curve, wheelset = _half_car_models(*estimator_half_car(scenario))
     params = replace(
         params,
         contact_semi_distance_m=wheelset.contact_semi_distance_m,
@@ -184,7 +233,7 @@ def state_space_vehicle(scenario: Any) -> TrackInputVehicle:
         from sim_core.half_car import STATE_NAMES
         from sim_core.half_car_linear import TRACK_COMPONENTS, linearise_track_input
 
-        response = _half_car_models(scenario.half_car, scenario.half_car_contact_table)[0]
+        response = _half_car_models(*estimator_half_car(scenario))[0]
         linear = linearise_track_input(response.model, speed)
         weights = np.array(TRACK_COMPONENTS['alignment'])
         return TrackInputVehicle(

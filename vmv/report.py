@@ -45,6 +45,7 @@ from vmv.estimators import (
     alignment_response,
     batch_estimate,
     equivalent_wheelset,
+    model_description,
     nis_health,
 )
 from vmv.messages import stop_status
@@ -405,6 +406,7 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
         **loss_summary(losses),
         'evaluated_from_m': float(s_m[steady][0]),
         'vehicle_model': scenario.vehicle_model,
+        'estimator_model': model_description(scenario),
         **_vehicle_speeds(scenario),
         'response': response,
         'estimators': estimators,

@@ -69,8 +69,16 @@ class EstimatorSection:
     stop_wavelength_m: float = 2.0
     kalman_lag_m: float = 10.0
     estimate_conicity: bool = False
+    model_stiffness_error: float = 0.0
+    model_friction_error: float = 0.0
+    model_mass_error: float = 0.0
+    model_contact_table: str = ''
 
     def __post_init__(self) -> None:
+        for name in ('model_stiffness_error', 'model_friction_error', 'model_mass_error'):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and -0.9 <= value <= 10.0):
+                raise ScenarioError(f'{name} must be in [-0.9, 10] (a fraction), got {value!r}')
         if self.method not in STREAMING:
             raise ScenarioError(
                 f'method must be one of {list(STREAMING)}, got {self.method!r} (every report '
@@ -163,6 +171,12 @@ _DESCRIPTIONS = {
     'at 1:40 from the project profiles)',
     'estimator.method': 'live estimator: raw | kinematic | kalman (wiener and kalman_rts are '
     'computed offline in every report)',
+    'estimator.model_stiffness_error': "relative error of the estimators' primary suspension "
+    'stiffnesses against the simulated vehicle (0.1: 10 % stiffer)',
+    'estimator.model_friction_error': "relative error of the estimators' friction coefficient",
+    'estimator.model_mass_error': "relative error of the estimators' wheelset mass",
+    'estimator.model_contact_table': "the estimators' own RSGEO contact table for the half car "
+    "(empty: the simulator's; relative to the scenario file), e.g. a new profile against a worn one",
     'run.speed_m_s': 'constant forward speed [m/s]',
     'run.distance_m': 'length of the run along the track [m]',
     'run.spacing_m': 'distance between samples [m]',
@@ -208,6 +222,9 @@ _RANGES: dict[str, tuple[float, float]] = {
     'pipeline.min_subscribers': (0, 100),
     'pipeline.estimators': (0, 100),
     'comparator.idle_timeout_s': (0.0, 3600.0),
+    'estimator.model_stiffness_error': (-0.9, 10.0),
+    'estimator.model_friction_error': (-0.9, 10.0),
+    'estimator.model_mass_error': (-0.9, 10.0),
     'comparator.transient_s': (0.0, 1e5),
 }
 
@@ -411,7 +428,8 @@ def _flatten(tree: dict[str, Any], prefix: str = '') -> dict[str, Any]:
 def load_scenario(path: Path) -> Scenario:
     """Read and validate a scenario (ROS 2 params) file; node sections are merged over ``/**``.
 
-    A relative ``half_car_contact_table`` is relative to the scenario file.
+    A relative ``half_car_contact_table`` or ``estimator.model_contact_table`` is relative to the
+    scenario file.
     """
     try:
         text = Path(path).read_text()
@@ -422,6 +440,12 @@ def load_scenario(path: Path) -> Scenario:
     if table and not Path(table).is_absolute():
         table = str((Path(path).parent / table).resolve())
         scenario = dataclasses.replace(scenario, half_car_contact_table=table)
+    own = scenario.estimator.model_contact_table
+    if own and not Path(own).is_absolute():
+        estimator = dataclasses.replace(
+            scenario.estimator, model_contact_table=str((Path(path).parent / own).resolve())
+        )
+        scenario = dataclasses.replace(scenario, estimator=estimator)
     return scenario
 
 
