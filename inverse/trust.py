@@ -23,7 +23,7 @@ Two indicators per window of the record (200 m by default), both from the measur
 
        S_e(Ω) = S_a / (1 + S_a Hᴴ N⁻¹ H),      e_D1² = ∫_D1 S_e dΩ,
 
-   over the D1 RMS of the estimate in the window. Where the wheelset barely responds to the
+   over the D1 RMS of the estimate in the window, with the prior scaled to that RMS. Where the wheelset barely responds to the
    track (a flat contact, a wavelength the vehicle filters out) e_D1 is as large as the track
    itself and no method can recover it, however well its model fits.
 
@@ -45,6 +45,7 @@ __all__ = [
     'TrustRule',
     'nis_windows',
     'optimal_error_rms',
+    'optimal_error_spectrum',
     'unexplained_fraction',
     'unobservable_fraction',
     'window_slices',
@@ -153,16 +154,16 @@ def unexplained_fraction(
     return fractions
 
 
-def optimal_error_rms(
+def optimal_error_spectrum(
     response: NDArray[np.complex128],
     omega_rad_m: Array,
     noise_std: tuple[float, float],
     spacing_m: float,
     band: tuple[float, float] = BANDS['D1'],
     spectrum_a: float = GERMAN_LOW_A,
-) -> float:
-    """e_band [m]: RMS error of the best linear estimate of the alignment in ``band`` (module
-    docstring, indicator 3), from [H_y, H_ψ] (k, 2) at the uniformly spaced ``omega_rad_m`` (k,)."""
+) -> tuple[Array, Array, float]:
+    """(S_a (k,), Hᴴ N⁻¹ H (k,), ΔΩ) on the grid points of ``band``, from [H_y, H_ψ] (n, 2) at
+    the uniformly spaced ``omega_rad_m`` (n,): the pieces of the posterior error spectrum."""
     omega = np.asarray(omega_rad_m, dtype=np.float64)
     shortest, longest = band
     inside = (omega >= 2.0 * np.pi / longest) & (omega <= 2.0 * np.pi / shortest)
@@ -171,17 +172,46 @@ def optimal_error_rms(
     prior = german_alignment_psd(omega[inside], spectrum_a)
     noise = np.asarray(noise_std, dtype=np.float64) ** 2 * spacing_m / np.pi
     information = np.sum(np.abs(response[inside]) ** 2 / noise, axis=1)
-    error = prior / (1.0 + prior * information)
-    return float(np.sqrt(np.sum(error) * (omega[1] - omega[0])))
+    return prior, information, float(omega[1] - omega[0])
+
+
+def optimal_error_rms(
+    response: NDArray[np.complex128],
+    omega_rad_m: Array,
+    noise_std: tuple[float, float],
+    spacing_m: float,
+    band: tuple[float, float] = BANDS['D1'],
+    spectrum_a: float = GERMAN_LOW_A,
+) -> float:
+    """e_band [m]: RMS error of the best linear estimate of the alignment in ``band`` under the
+    prior ``spectrum_a`` (module docstring, indicator 3)."""
+    prior, information, step = optimal_error_spectrum(
+        response, omega_rad_m, noise_std, spacing_m, band, spectrum_a
+    )
+    return float(np.sqrt(np.sum(prior / (1.0 + prior * information)) * step))
 
 
 def unobservable_fraction(
-    estimate_m: Array, error_rms_m: float, spacing_m: float, windows: list[slice]
+    estimate_m: Array,
+    spectrum: tuple[Array, Array, float],
+    spacing_m: float,
+    windows: list[slice],
 ) -> Array:
-    """Per window, ``error_rms_m`` over the D1 RMS of the estimate (inf where it is 0)."""
+    """Per window, e_D1 / (D1 RMS of the estimate), the prior scaled to that RMS (empirical
+    Bayes: S_a → c² S_a with c² the estimate's D1 variance over the prior's), so a track smaller
+    or larger than the German-low one is judged at its own amplitude. ``spectrum`` is
+    :func:`optimal_error_spectrum`'s; the ratio tends to 1 where the measurement carries no
+    information on the track and to 0 where it pins it down."""
+    prior, information, step = spectrum
+    prior_variance = float(np.sum(prior) * step)
     estimate_band = band_pass(np.asarray(estimate_m, dtype=np.float64), spacing_m, *BANDS['D1'])
     fractions = np.empty(len(windows))
     for i, window in enumerate(windows):
-        rms = float(np.sqrt(np.mean(estimate_band[window] ** 2)))
-        fractions[i] = error_rms_m / rms if rms > 0 else np.inf
+        variance = float(np.mean(estimate_band[window] ** 2))
+        if variance <= 0:
+            fractions[i] = np.inf
+            continue
+        scaled = prior * (variance / prior_variance)
+        error_variance = float(np.sum(scaled / (1.0 + scaled * information)) * step)
+        fractions[i] = np.sqrt(error_variance / variance)
     return fractions

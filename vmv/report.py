@@ -31,7 +31,7 @@ from inverse.metrics import (
 from inverse.trust import (
     TrustRule,
     nis_windows,
-    optimal_error_rms,
+    optimal_error_spectrum,
     unexplained_fraction,
     unobservable_fraction,
     window_slices,
@@ -441,7 +441,7 @@ def _add_windows(
         max(sensor.lateral_noise_std_m, NOISE_FLOOR_M),
         max(sensor.yaw_noise_std_rad, NOISE_FLOOR_RAD),
     )
-    best_error_m = optimal_error_rms(response, omega, noise, spacing)
+    spectrum = optimal_error_spectrum(response, omega, noise, spacing)
     rule = VerdictRule()
     s_steady = s_m[steady]
     for method, result in results.items():
@@ -449,7 +449,7 @@ def _add_windows(
         unexplained = unexplained_fraction(
             estimate, lateral[steady], yaw[steady], response, spacing, windows
         )
-        unobservable = unobservable_fraction(estimate, best_error_m, spacing, windows)
+        unobservable = unobservable_fraction(estimate, spectrum, spacing, windows)
         entries = []
         for window, nis_mean, fraction, hidden in zip(
             windows, nis, unexplained, unobservable, strict=True

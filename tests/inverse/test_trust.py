@@ -7,12 +7,13 @@ import pytest
 from scipy.integrate import quad
 
 from inverse import EstimatorError
-from inverse.metrics import BANDS, band_pass
+from inverse.metrics import BANDS
 from inverse.shaping import german_alignment_psd, sum_of_cosines
 from inverse.trust import (
     TrustRule,
     nis_windows,
     optimal_error_rms,
+    optimal_error_spectrum,
     unexplained_fraction,
     unobservable_fraction,
     window_slices,
@@ -62,12 +63,20 @@ def test_the_best_error_is_the_prior_without_response_and_the_noise_with_a_stron
     )
 
 
-def test_unobservable_fraction_is_the_error_over_the_estimates_d1_rms() -> None:
+def test_unobservable_fraction_runs_from_one_without_information_to_zero_with_much() -> None:
     track = _track()
     windows = window_slices(N, SPACING, 200.0)
-    d1 = band_pass(track, SPACING, *BANDS['D1'])
-    expected = [1e-4 / np.sqrt(np.mean(d1[w] ** 2)) for w in windows]
-    assert unobservable_fraction(track, 1e-4, SPACING, windows) == pytest.approx(expected)
+    omega = 2.0 * math.pi * np.fft.rfftfreq(N, SPACING)
+    silent = optimal_error_spectrum(_flat_response(0.0, 0.0), omega, (1e-4, 1e-5), SPACING)
+    assert unobservable_fraction(track, silent, SPACING, windows) == pytest.approx(1.0)
+    clear = optimal_error_spectrum(_flat_response(1.0, 0.1), omega, (1e-7, 1e-8), SPACING)
+    assert np.all(unobservable_fraction(track, clear, SPACING, windows) < 0.01)
+    # the prior follows the estimate's amplitude: a track 10 times smaller is judged alike
+    # where the noise does not matter, and worse where it does
+    noisy = optimal_error_spectrum(_flat_response(1.0, 0.1), omega, (1e-4, 1e-5), SPACING)
+    large = unobservable_fraction(track, noisy, SPACING, windows)
+    small = unobservable_fraction(0.1 * track, noisy, SPACING, windows)
+    assert np.all(small > large)
 
 
 def test_windows_nis_and_the_rule() -> None:
