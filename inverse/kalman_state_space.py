@@ -24,8 +24,8 @@ of [[A, b₂, 0], [0, 0, 1/Δt], [0, 0, 0]] Δt). Model error enters as white no
 q_m² on the leading rail input (forces of the real vehicle the linear model does not have) and a
 small white noise on the register (the hold's error).
 
-The model is time invariant, so the filter runs with its steady-state gain (the Riccati recursion
-iterated to convergence): the first samples after a start are filtered with the converged gain
+The model is time invariant, so the filter runs with its steady-state gain (the discrete
+Riccati equation solved by doubling): the first samples after a start are filtered with the converged gain
 rather than the transient one, which only matters within a correlation length of the start (a
 report leaves out its run-in and transient). The Rauch–Tung–Striebel smoother runs with the
 steady smoother gain J = P_f Φᵀ P_p⁺ (pseudo-inverse: states the track does not excite, such as
@@ -57,8 +57,8 @@ from sim_core.sensor import AxleSensor
 __all__ = ['StateSpaceKalmanParams', 'StateSpaceResult', 'TrackInputVehicle', 'state_space_smooth']
 
 Array = NDArray[np.float64]
-_RICCATI_TOL = 1e-11
-_RICCATI_MAX_STEPS = 200_000
+_RICCATI_TOL = 1e-12
+_DOUBLING_STEPS = 100
 
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)
@@ -243,24 +243,43 @@ class _Steady:
     P_p: Array  # (m, m) predicted covariance
 
 
-def _steady(model: _Discrete) -> _Steady:
-    """Converged predicted covariance (Riccati recursion), gains and smoothed covariance."""
-    Phi, Q, H, R = model.Phi, model.Q, model.H, model.R
-    P = Q.copy()
-    for _ in range(_RICCATI_MAX_STEPS):
-        S = H @ P @ H.T + R
-        K = P @ H.T @ np.linalg.inv(S)
-        P_f = P - K @ S @ K.T
-        P_next = Phi @ P_f @ Phi.T + Q
-        P_next = 0.5 * (P_next + P_next.T)
-        diagonal = np.diag(P_next)
-        live = diagonal > 0.0
-        change = float(np.max(np.abs(diagonal - np.diag(P))[live] / diagonal[live]))
-        P = P_next
+def _predicted_covariance(model: _Discrete) -> Array:
+    """Steady predicted covariance P = Φ P (I + Hᵀ R⁻¹ H P)⁻¹ Φᵀ + Q by the structure-preserving
+    doubling algorithm (Chu, Fan & Lin, Linear Algebra Appl. 396, 2005): X = Aᵀ X (I + G X)⁻¹ A + W
+    with A = Φᵀ, G = Hᵀ R⁻¹ H, W = Q; it converges quadratically, in tens of steps where the
+    Riccati recursion needs thousands (the track prior's long correlation length)."""
+    A = model.Phi.T.copy()
+    G = model.H.T @ np.linalg.solve(model.R, model.H)
+    W = model.Q.copy()
+    eye = np.eye(A.shape[0])
+    for _ in range(_DOUBLING_STEPS):
+        M = eye + G @ W
+        A_next = A @ np.linalg.solve(M, A)
+        G_next = G + A @ np.linalg.solve(M, G) @ A.T
+        W_next = W + A.T @ W @ np.linalg.solve(M, A)
+        W_next = 0.5 * (W_next + W_next.T)
+        change = np.max(np.abs(W_next - W)) / max(np.max(np.abs(W_next)), 1e-300)
+        A, G, W = A_next, 0.5 * (G_next + G_next.T), W_next
         if change < _RICCATI_TOL:
             break
-    else:
+    P = W
+    S = model.H @ P @ model.H.T + model.R
+    K = P @ model.H.T @ np.linalg.inv(S)
+    residual = model.Phi @ (P - K @ S @ K.T) @ model.Phi.T + model.Q - P
+    diagonal = np.diag(P)
+    live = diagonal > 0.0
+    if (
+        not np.all(np.isfinite(P))
+        or np.max(np.abs(np.diag(residual))[live] / diagonal[live]) > 1e-6
+    ):
         raise EstimatorError('the Kalman filter did not converge to a steady state')
+    return P
+
+
+def _steady(model: _Discrete) -> _Steady:
+    """Converged predicted covariance, gains and the smoother gain."""
+    Phi, H, R = model.Phi, model.H, model.R
+    P = _predicted_covariance(model)
     S = H @ P @ H.T + R
     K = P @ H.T @ np.linalg.inv(S)
     P_f = P - K @ S @ K.T
