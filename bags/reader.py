@@ -1,4 +1,12 @@
-"""Reading a vmv run back from any rosbag2 MCAP directory into arrays, keyed by stamp."""
+"""Reading a vmv run back from any rosbag2 MCAP recording into arrays, keyed by stamp.
+
+What can be read: a rosbag2 directory (metadata.yaml of any version rosbags reads, one or several
+MCAP files, i.e. a split recording, chunks uncompressed or compressed with zstd or lz4), a
+directory of MCAP files without metadata.yaml (each file must be complete: a recording a killed
+recorder left needs ``vmv bag repair``), or one ``.mcap`` file. With a :class:`~bags.topic_map.
+TopicMap` the run's roles are read from the recorded topics it names (another namespace, other
+names); every series is keyed by the vmv topic name of its role.
+"""
 
 import warnings
 from collections.abc import Iterator
@@ -17,7 +25,8 @@ from bags.errors import BagError
 from bags.fast_cdr import parse_joints, parse_odometry
 from bags.loss import stamp_from_cdr
 from bags.records import Status
-from bags.scan import READ_ERRORS, check_bag, read_error
+from bags.scan import READ_ERRORS, check_bag, mcap_problem, read_error
+from bags.topic_map import TopicMap
 from bags.topics import CLOCK, DIAGNOSTICS, ODOMETRY, TOPICS
 
 __all__ = ['JointSeries', 'RunBag', 'bag_topics', 'raw_messages', 'read_run_bag']
@@ -72,6 +81,8 @@ def _joint_series(rows: list[tuple[int, Any]]) -> JointSeries:
 
 
 def _custom_data(path: Path) -> dict[str, str]:
+    if not (path / 'metadata.yaml').is_file():
+        return {}
     metadata = yaml.safe_load((path / 'metadata.yaml').read_text())
     custom = metadata['rosbag2_bagfile_information'].get('custom_data') or {}
     return {str(k): str(v) for k, v in custom.items()}
@@ -88,51 +99,93 @@ def _decode(raw: bytes | memoryview, msgtype: str) -> Any:
     return deserialize(raw, msgtype)
 
 
-def read_run_bag(path: Path) -> RunBag:
-    """Read every topic of a vmv run from the bag at ``path`` (a rosbag2 directory).
+def _sources(path: Path) -> list[Path]:
+    """What rosbags opens for ``path``: the bag directory, or its MCAP files in time order."""
+    if path.is_file() and path.suffix == '.mcap':
+        files = [path]
+    elif path.is_dir() and not (path / 'metadata.yaml').exists():
+        files = sorted(p for p in path.glob('*.mcap') if p.is_file())
+        if not files:
+            check_bag(path)  # raises: no metadata.yaml and no MCAP file
+    else:
+        check_bag(path)
+        return [path]
+    for file in files:
+        problem = mcap_problem(file)
+        if problem is not None:
+            hint = f'; run `vmv bag repair {path}` to rebuild it' if problem[1] else ''
+            raise BagError(f'{file} {problem[0]}{hint}')
+    starts = {}
+    for file in files:
+        with Reader(file) as reader:
+            starts[file] = reader.start_time if reader.message_count else 0
+    return sorted(files, key=lambda f: (starts[f], f.name))
 
-    Topics that are not topics of a run (name and type as in bags/topics.py) are skipped with a
-    warning; a bag that cannot be read raises a :class:`BagError` saying why.
+
+def _topic_types(sources: list[Path]) -> dict[str, str]:
+    types: dict[str, str] = {}
+    for source in sources:
+        with Reader(source) as reader:
+            types.update({c.topic: c.msgtype for c in reader.connections})
+    return types
+
+
+def read_run_bag(path: Path, topics: TopicMap | None = None) -> RunBag:
+    """Read every topic of a vmv run from the recording at ``path`` (see the module docstring).
+
+    Without a topic map, topics that are not topics of a run (name and type as in
+    bags/topics.py) are skipped with a warning; with one, the roles it names are read (a
+    required role missing or a topic of the wrong type raise a one-line :class:`BagError`) and
+    the rest of the recording is left alone. A bag that cannot be read raises a
+    :class:`BagError` saying why.
     """
     path = Path(path)
-    run_topics = {(t.name, t.msgtype) for t in TOPICS}
     stamps: dict[str, list[int]] = {}
     decoded: dict[str, list[tuple[int, Any]]] = {}
+    run_types = {t.name: t.msgtype for t in TOPICS}
     try:
-        check_bag(path)
-        with Reader(path) as reader:
-            types = {c.topic: c.msgtype for c in reader.connections}
-            connections = [c for c in reader.connections if (c.topic, c.msgtype) in run_topics]
-            skipped = sorted(
-                {f'{c.topic} ({c.msgtype})' for c in reader.connections}
-                - {f'{c.topic} ({c.msgtype})' for c in connections}
-            )
+        sources = _sources(path)
+        types = _topic_types(sources)
+        if topics is None:
+            names = {t: t for t, m in types.items() if run_types.get(t) == m}
+            skipped = sorted(f'{t} ({m})' for t, m in types.items() if t not in names)
             if skipped:
                 warnings.warn(
                     f'{path}: skipping topics that are not part of a vmv run: '
                     + ', '.join(skipped),
                     stacklevel=2,
                 )
-            # rosbags reads every connection when given none: give it none only if there are none
-            messages = reader.messages(connections=connections) if connections else iter(())
-            for connection, log_time, raw in messages:
-                stamp = stamp_from_cdr(raw)
-                try:
-                    message = _decode(raw, connection.msgtype)
-                except (SerdeError, BagError) as error:  # chunks carry no CRC: only this shows it
-                    raise BagError(
-                        f'{path}: the message on {connection.topic} at log time {log_time} ns '
-                        f'is not a valid {connection.msgtype} ({error}); the file is damaged'
-                    ) from error
-                stamps.setdefault(connection.topic, []).append(stamp)
-                decoded.setdefault(connection.topic, []).append((stamp, message))
+        else:
+            names = topics.resolve(path, types)
+        for source in sources:
+            with Reader(source) as reader:
+                connections = [
+                    c
+                    for c in reader.connections
+                    if c.topic in names and c.msgtype == run_types[names[c.topic]]
+                ]
+                if not connections:  # rosbags reads every connection when given none
+                    continue
+                for connection, log_time, raw in reader.messages(connections=connections):
+                    topic = names[connection.topic]
+                    stamp = stamp_from_cdr(raw)
+                    try:
+                        message = _decode(raw, connection.msgtype)
+                    except (SerdeError, BagError) as error:  # chunks carry no CRC: this shows it
+                        raise BagError(
+                            f'{path}: the message on {connection.topic} at log time {log_time} '
+                            f'ns is not a valid {connection.msgtype} ({error}); the file is '
+                            'damaged'
+                        ) from error
+                    stamps.setdefault(topic, []).append(stamp)
+                    decoded.setdefault(topic, []).append((stamp, message))
     except READ_ERRORS as error:
         raise read_error(path, error) from error
-    custom = _custom_data(path)
+    custom = _custom_data(path) if path.is_dir() else {}
     joints = {
         topic: _joint_series(rows)
         for topic, rows in decoded.items()
-        if types[topic] == 'sensor_msgs/msg/JointState'
+        if run_types[topic] == 'sensor_msgs/msg/JointState'
     }
     odometry = decoded.get(ODOMETRY.name, [])
     diagnostics = [(stamp, statuses_of(msg)) for stamp, msg in decoded.get(DIAGNOSTICS.name, [])]

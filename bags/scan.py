@@ -287,6 +287,10 @@ def check_bag(bag: Path) -> None:
     mcap = find_mcap(bag)
     # another storage plugin (sqlite3) has no MCAP to check: rosbags reads it
     found = mcap_problem(mcap) if mcap.suffix == '.mcap' else None
+    for other in metadata_files(bag)[1:]:  # the further files of a split recording
+        if found is None and other.endswith('.mcap'):
+            found = mcap_problem(bag / other)
+            mcap = bag / other
     if found is not None and not found[1]:
         raise BagError(f'{mcap} {found[0]}')  # not ours to repair: say only what it is
     if not (bag / 'metadata.yaml').is_file():
@@ -308,7 +312,10 @@ def read_error(bag: Path, error: Exception) -> BagError:
     """The error for a bag rosbags failed on: the specific problem if it shows, else rosbags'."""
     if isinstance(error, BagError):
         return error
-    check_bag(bag)  # raises the specific problem (layout, not MCAP, not closed) if there is one
+    if bag.is_dir() and (bag / 'metadata.yaml').exists():
+        check_bag(
+            bag
+        )  # raises the specific problem (layout, not MCAP, not closed) if there is one
     return BagError(
         f'cannot read bag {bag}: {error or type(error).__name__}; if the file is damaged, '
         f'`vmv bag repair {bag}` keeps its readable part'

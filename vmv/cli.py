@@ -8,7 +8,6 @@ from pathlib import Path
 from typing import Any
 
 from vmv.errors import PipelineError, ScenarioError
-from vmv.estimators import METHOD_NAMES
 from vmv.scenario import SCHEMA, Scenario, load_scenario, scenario_to_yaml
 
 __all__ = ['config_dir', 'main']
@@ -21,6 +20,7 @@ _TOOLS: tuple[str, ...] = (
     'vmv.kinematic_cli',
     'vmv.stability_cli',
     'vmv.invert_cli',
+    'vmv.analysis_cli',
 )
 
 
@@ -157,46 +157,6 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
-def _recorded_scenario(bag_dir: Path) -> tuple[Any, Scenario]:
-    from bags import read_run_bag
-    from vmv.scenario import parse_scenario
-
-    bag = read_run_bag(bag_dir)
-    text = bag.custom_data.get('vmv/scenario')
-    if text is None:
-        raise PipelineError(f'{bag_dir} holds no vmv scenario (custom data vmv/scenario)')
-    return bag, parse_scenario(text, f'{bag_dir} (vmv/scenario)')
-
-
-def _cmd_compare(args: argparse.Namespace) -> int:
-    from vmv.report import count_losses, write_report
-
-    bag, scenario = _recorded_scenario(args.bag)
-    folder = args.output or args.bag.resolve().parent
-    folder.mkdir(parents=True, exist_ok=True)
-    report = write_report(folder, bag, scenario, count_losses(bag, scenario))
-    print(_headline(folder, report))
-    return 0
-
-
-def _cmd_estimate(args: argparse.Namespace) -> int:
-    import json
-
-    from vmv.report import build_report, count_losses
-
-    bag, scenario = _recorded_scenario(args.bag)
-    report = build_report(bag, scenario, count_losses(bag, scenario))
-    entry = report['estimators'][args.method]
-    if args.json:
-        print(json.dumps(entry))
-    else:
-        for channel in ('alignment', 'level'):
-            for band, b in entry[channel]['bands'].items():
-                nrmse = '-' if b['nrmse'] is None else f'{b["nrmse"]:.3f}'
-                print(f'{args.method} {channel:9s} {band:5s} {b["verdict"]:9s} NRMSE {nrmse}')
-    return 0
-
-
 def _cmd_scenario(args: argparse.Namespace) -> int:
     if args.keys:
         for spec in SCHEMA.values():
@@ -266,17 +226,6 @@ def _parser() -> argparse.ArgumentParser:
         help='folder for the new run folder (with --estimate)',
     )
     replay.set_defaults(func=_cmd_replay)
-    compare = commands.add_parser('compare', help='recompute the report of any recorded run')
-    compare.add_argument('bag', type=Path, help='rosbag2 directory written by vmv')
-    compare.add_argument(
-        '-o', '--output', type=Path, help='folder for the report (default: the run folder)'
-    )
-    compare.set_defaults(func=_cmd_compare)
-    estimate = commands.add_parser('estimate', help='re-estimate a recorded run with one method')
-    estimate.add_argument('bag', type=Path, help='rosbag2 directory written by vmv')
-    estimate.add_argument('--method', required=True, choices=METHOD_NAMES)
-    estimate.add_argument('--json', action='store_true', help='the estimator entry of report.json')
-    estimate.set_defaults(func=_cmd_estimate)
     sweep = commands.add_parser(
         'sweep', help='run a parameter study on Dask (one offline run per task)'
     )

@@ -43,10 +43,12 @@ from vmv.scenario import Scenario
 __all__ = [
     'build_report',
     'count_losses',
+    'grid_values',
     'loss_summary',
     'report_markdown',
     'run_samples',
     'stop_of',
+    'vehicle_speeds',
     'write_report',
 ]
 
@@ -96,7 +98,7 @@ def loss_summary(losses: dict[str, LossReport]) -> dict[str, Any]:
     }
 
 
-def _on_grid(
+def grid_values(
     bag: RunBag, topic: str, name: str, grid_ns: NDArray[np.int64]
 ) -> NDArray[np.float64]:
     """Joint ``name`` of ``topic`` on the full grid, linearly interpolated over lost samples."""
@@ -134,7 +136,7 @@ def _whole_cycles(s_m: NDArray[np.float64], wavelength_m: float | None) -> NDArr
 _ESTIMATOR_MARGIN_M = 150.0
 
 
-def _vehicle_speeds(scenario: Scenario) -> dict[str, float]:
+def vehicle_speeds(scenario: Scenario) -> dict[str, float]:
     """Kinematic wavelength of the (equivalent) wheelset and the vehicle's critical speed."""
     wheelset = equivalent_wheelset(scenario)
     if scenario.vehicle_model == 'half_car':
@@ -155,9 +157,9 @@ def _published(bag: RunBag, grid_ns: NDArray[np.int64]) -> BatchEstimate | None:
         return None
     names = bag.joints[ESTIMATE.name].names if ESTIMATE.name in bag.joints else ()
     return BatchEstimate(
-        alignment_m=_on_grid(bag, ESTIMATE.name, 'alignment', grid_ns),
-        level_m=_on_grid(bag, ESTIMATE.name, 'level', grid_ns),
-        alignment_std_m=_on_grid(bag, ESTIMATE.name, 'alignment_std', grid_ns)
+        alignment_m=grid_values(bag, ESTIMATE.name, 'alignment', grid_ns),
+        level_m=grid_values(bag, ESTIMATE.name, 'level', grid_ns),
+        alignment_std_m=grid_values(bag, ESTIMATE.name, 'alignment_std', grid_ns)
         if 'alignment_std' in names
         else None,
     )
@@ -286,12 +288,12 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
         )
     # the recomputed estimators see the record from a margin before the evaluation on
     first = max(0, int(np.argmax(steady)) - round(_ESTIMATOR_MARGIN_M / spacing))
-    alignment = _on_grid(bag, TRUTH.name, 'alignment', grid)[steady]
-    gauge = _on_grid(bag, TRUTH.name, 'gauge', grid)[steady]
-    lateral = _on_grid(bag, MEASUREMENT.name, 'wheelset_1/lateral', grid)
-    yaw = _on_grid(bag, MEASUREMENT.name, 'wheelset_1/yaw', grid)
-    vertical = _on_grid(bag, MEASUREMENT.name, 'wheelset_1/vertical', grid)
-    level = _on_grid(bag, TRUTH.name, 'level', grid)[steady]
+    alignment = grid_values(bag, TRUTH.name, 'alignment', grid)[steady]
+    gauge = grid_values(bag, TRUTH.name, 'gauge', grid)[steady]
+    lateral = grid_values(bag, MEASUREMENT.name, 'wheelset_1/lateral', grid)
+    yaw = grid_values(bag, MEASUREMENT.name, 'wheelset_1/yaw', grid)
+    vertical = grid_values(bag, MEASUREMENT.name, 'wheelset_1/vertical', grid)
+    level = grid_values(bag, TRUTH.name, 'level', grid)[steady]
     rule = VerdictRule()
     live = scenario.estimator.method
     published = _published(bag, grid)
@@ -371,9 +373,9 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
         estimators[method] = entry
     response = _response(
         forcing,
-        _on_grid(bag, STATE.name, 'wheelset_1/lateral', grid)[steady],
+        grid_values(bag, STATE.name, 'wheelset_1/lateral', grid)[steady],
         alignment,
-        _on_grid(bag, TRUTH.name, 'left', grid)[steady],
+        grid_values(bag, TRUTH.name, 'left', grid)[steady],
         spacing,
     )
     return {
@@ -387,7 +389,7 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
         **loss_summary(losses),
         'evaluated_from_m': float(s_m[steady][0]),
         'vehicle_model': scenario.vehicle_model,
-        **_vehicle_speeds(scenario),
+        **vehicle_speeds(scenario),
         'response': response,
         'estimators': estimators,
         'verdict_rule': rule.describe(),
