@@ -229,8 +229,9 @@ def resample_run(bag: RunBag, period_ns: int, speed_m_s: float) -> Resampled:
         )
     odo_s, odo_merged, odo_first = _merge_stops(odo[:, 0], odo, step_m, spacing_m)
     time_ns = np.interp(s_grid, odo_s, odo_t[odo_first].astype(np.float64))
-    moving = np.diff(odo[:, 0]) > step_m
-    speeds = odo[1:, 1][moving] if moving.any() else odo[:, 1]
+    advances = np.diff(odo[:, 0]) > step_m
+    moving = advances[:-1] & advances[1:]  # moving into and out of the sample: not at a stop
+    speeds = odo[1:-1, 1][moving] if moving.any() else odo[:, 1]
     grid = DistanceGrid(
         spacing_m=spacing_m,
         s_m=s_grid,

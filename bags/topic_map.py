@@ -48,6 +48,7 @@ class TopicMap:
     """Recorded topic name of every role (the vmv names where nothing else was given)."""
 
     recorded: dict[str, str] = field(default_factory=dict)
+    mapped: frozenset[str] = frozenset()  # the roles given explicitly
 
     @classmethod
     def parse(cls, items: Sequence[str] = (), namespace: str = '') -> 'TopicMap':
@@ -65,7 +66,11 @@ class TopicMap:
             role: mapped.get(role, f'{prefix}{topic.name}' if role in _RELATIVE else topic.name)
             for role, topic in ROLES.items()
         }
-        return cls(recorded)
+        twice = {n for n in mapped.values() if list(mapped.values()).count(n) > 1}
+        if twice:
+            roles = [r for r, n in mapped.items() if n in twice]
+            raise BagError(f'--topics names {sorted(twice)[0]} for {" and ".join(roles)}')
+        return cls(recorded, frozenset(mapped))
 
     def topic(self, role: str) -> str:
         """The recorded name of ``role``."""
@@ -79,8 +84,12 @@ class TopicMap:
         """
         there = ', '.join(f'{t} ({m})' for t, m in sorted(types.items())) or 'no topics'
         resolved: dict[str, str] = {}
-        for role, topic in ROLES.items():
+        # the roles given explicitly first: a default name they took is not the other role's
+        for role in sorted(ROLES, key=lambda r: r not in self.mapped):
+            topic = ROLES[role]
             name = self.topic(role)
+            if name in resolved:
+                continue
             msgtype = types.get(name)
             if msgtype is None:
                 if role in REQUIRED_ROLES:

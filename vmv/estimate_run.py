@@ -40,7 +40,7 @@ from bags import (
 )
 from inverse.metrics import BANDS, band_pass
 from vmv.estimators import BatchEstimate, batch_estimate, nis_health
-from vmv.recording import SCENARIO_KEY, Recording
+from vmv.recording import Recording
 from vmv.report import grid_values, vehicle_speeds, write_report
 from vmv.run_folder import bag_path
 from vmv.scenario import scenario_to_yaml
@@ -80,7 +80,11 @@ def _write_bag(folder: Path, recording: Recording, method: str, result: BatchEst
         () if std is None else ('alignment_std', 'gauge_std')
     )
     path = bag_path(folder)
-    custom = {SCENARIO_KEY: scenario_to_yaml(scenario), 'vmv/estimate_of': str(recording.path)}
+    # not vmv/scenario: the estimate bag is no run (no measurement) that compare could read
+    custom = {
+        'vmv/estimate_scenario': scenario_to_yaml(scenario),
+        'vmv/estimate_of': str(recording.path),
+    }
     with BagRecorder(path, mcap_stem=folder.name, custom_data=custom) as recorder:
         for k, stamp in enumerate(int(t) for t in grid.time_ns):
             s_m = float(grid.s_m[k])

@@ -209,6 +209,11 @@ def test_damaged_bags_raise_bag_errors_naming_the_file(good_bag: Path, damage: s
         lambda p: list(raw_messages(p)),
         bag_info,
     ]
+    if damage == 'no metadata.yaml':
+        # a complete MCAP file needs no metadata.yaml to be analysed (issue 18), while the
+        # tools that report on or replay a rosbag2 directory still ask for its repair
+        assert read_run_bag(good_bag).message_counts == {'/clock': 300}
+        readers.remove(read_run_bag)
     for read in readers:
         with pytest.raises(BagError, match=f'{named}.* {expected}'):
             read(good_bag)

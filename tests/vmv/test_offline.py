@@ -143,7 +143,8 @@ def test_compare_and_estimate_recompute_a_recorded_run(
         == report['estimators']['kinematic']['alignment']
     )
     capsys.readouterr()
-    assert main(['estimate', str(folder / 'bag'), '--method', 'wiener', '--json']) == 0
+    command = ['estimate', str(folder / 'bag'), '--method', 'wiener', '--json']
+    assert main([*command, '-o', str(tmp_path / 'estimates')]) == 0
     entry = json.loads(capsys.readouterr().out)
     assert entry['alignment']['bands'] == report['estimators']['wiener']['alignment']['bands']
 
