@@ -241,19 +241,23 @@ def _odometry(stamp_ns: int, s_m: float, speed_m_s: float) -> dict[str, Any]:
     }
 
 
-def real_looking(original: Path, out: Path) -> tuple[Path, dict[str, Any]]:
+def real_looking(original: Path, out: Path, truth: bool = False) -> tuple[Path, dict[str, Any]]:
     """The demo's measurement as a real vehicle's recorder would give it, without truth.
 
     Topics /car2/axle and /car2/odom; the vehicle runs 24-36 m/s along s and stands 1.5 s at
     s = 200 m (the axle keeps sending, with noise); the axle's messages are stamped when the
     vehicle was at their s, with 0.2 ms jitter, the odometer's at 50 Hz of its own; 2 m of axle
     messages are lost after s = 250 m and 5 are recorded twice. One lz4 .mcap file, no
-    metadata.yaml. Returns the file and the facts built in.
+    metadata.yaml. ``truth``: with the track's truth and the vehicle's state on /car2/truth and
+    /car2/state, stamped as the axle's messages. Returns the file and the facts built in.
     """
     bag = read_run_bag(original / 'bag')
     rng = np.random.default_rng(7)
     s_k = bag.odometry_s_m
     measurement = bag.joints[MEASUREMENT.name]
+    others = {'truth': bag.joints['/track/truth'], 'state': bag.joints['/vehicle/state']}
+    if not truth:
+        others = {}
     s_fine = np.linspace(0.0, s_k[-1], 100_001)
     speed = 30.0 + 6.0 * np.sin(2 * math.pi * s_fine / 130.0)
     t_fine = np.concatenate([[0.0], np.cumsum(np.diff(s_fine) / speed[1:]) * 1e9])
@@ -274,12 +278,18 @@ def real_looking(original: Path, out: Path) -> tuple[Path, dict[str, Any]]:
         messages.append(
             (stamp, 'axle', _joint_state(stamp, measurement.names, measurement.positions[k]))
         )
+        for kind, series in others.items():
+            messages.append((stamp, kind, _joint_state(stamp, series.names, series.positions[k])))
     standing = np.arange(arrive + 3e7, arrive + STOP_NS - 3e7, 1e9 / 120.0)
     for t in standing:  # standing still: the value at the stop plus the sensor's noise
         values = measurement.positions[stop] + rng.normal(0.0, 5e-5, 3)
         stamp = T0_NS + round(t)
         messages.append((stamp, 'axle', _joint_state(stamp, measurement.names, values)))
-    for stamp, _, message in messages[100:105]:  # recorded twice, logged later
+        for kind, series in others.items():
+            at_stop = series.positions[stop]
+            messages.append((stamp, kind, _joint_state(stamp, series.names, at_stop)))
+    axle_messages = [m for m in messages if m[1] == 'axle']
+    for stamp, _, message in axle_messages[100:105]:  # recorded twice, logged later
         messages.append((stamp + 50_000_000, 'axle', message))
     t_odo = np.arange(0.0, t_fine[-1], 2e7) + rng.uniform(-1e6, 1e6)
     s_odo = s_at(t_odo)
@@ -299,8 +309,14 @@ def real_looking(original: Path, out: Path) -> tuple[Path, dict[str, Any]]:
         odom = writer.register_msgdef(
             'nav_msgs/msg/Odometry', schemas['nav_msgs/msg/Odometry'].data.decode()
         )
+        topics = {
+            'axle': ('/car2/axle', axle),
+            'odom': ('/car2/odom', odom),
+            'truth': ('/car2/truth', axle),
+            'state': ('/car2/state', axle),
+        }
         for log_time, kind, message in messages:
-            topic, schema = ('/car2/axle', axle) if kind == 'axle' else ('/car2/odom', odom)
+            topic, schema = topics[kind]
             writer.write_message(topic, schema, message, log_time + 10**6, log_time)
         writer.finish()
     return path, {'standing': standing.size, 'stop_index': stop}
@@ -441,3 +457,27 @@ def test_a_measurement_without_the_axle_joints_is_refused(
     assert err.count('\n') == 1
     assert "the measurement /track/truth has joints ['alignment'," in err
     assert 'vmv needs wheelset_1/lateral, wheelset_1/yaw, wheelset_1/vertical' in err
+
+
+def test_compare_scores_a_resampled_recording_with_truth(
+    original: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # the real-looking recording with truth and state at the axle's stamps: on the distance grid
+    # the truth and the estimate meet at the same s, so the scores are the original's but for
+    # what resampling adds (7 mm stamp jitter in s, the linear bridge over the 2 m gap)
+    path, _ = real_looking(original, tmp_path / 'car2', truth=True)
+    topics = [*TOPICS, 'truth=/car2/truth', 'state=/car2/state']
+    command = ['compare', str(path), '--scenario', str(DEMO), *topics, '-o', str(tmp_path)]
+    assert main(command) == 0
+    out = capsys.readouterr().out
+    assert '  grid: resampled to ' in out
+    got = json.loads((tmp_path / 'report.json').read_text())
+    want = json.loads((original / 'report.json').read_text())
+    assert got['recording']['grid']['gaps_m']
+    assert got['dropped'] == 0
+    for method in ('kinematic', 'wiener', 'kalman'):
+        d1, d1_want = (r['estimators'][method]['alignment']['bands']['D1'] for r in (got, want))
+        assert d1['verdict'] == d1_want['verdict'] == 'pass'
+        # measured: kinematic 0.1565/0.1566, wiener 0.0213/0.0200, kalman 0.0049/0.0032
+        assert d1['nrmse'] == pytest.approx(d1_want['nrmse'], abs=0.005)
+    assert got['response']['gain'] == pytest.approx(want['response']['gain'], rel=1e-2)
