@@ -235,10 +235,10 @@ def bag_info(path: Path) -> BagInfo:
             grid = _grid([own])
         if grid is not None:
             losses = _count(own, grid)
-            if (c.topic, c.msgtype) not in grid_topics and losses.off_grid > _OFF_GRID_SHARE * len(
-                own
-            ):
-                grid, losses = None, None  # irregular stamps: there is no grid to count against
+            if losses.off_grid > _OFF_GRID_SHARE * len(own):
+                # irregular stamps (a real vehicle's recording, an estimate on the distance
+                # grid): there is no time grid to count losses against
+                grid, losses = None, None
         topics.append(
             TopicInfo(
                 name=c.topic,
@@ -251,6 +251,8 @@ def bag_info(path: Path) -> BagInfo:
                 losses=losses,
             )
         )
+    if shared is not None and all(t.grid is None for t in topics):
+        shared = None
     return BagInfo(
         path=path,
         mcap=mcap,

@@ -23,6 +23,9 @@ stops, messages go missing or come twice. :func:`resample_run` puts it on the gr
    topic is interpolated linearly in s onto it (NaN outside that topic's own span). A recording
    sampled coarser than Δs is upsampled; one sampled much finer is *decimated without an
    anti-alias filter*, so its noise above the grid's Nyquist wavenumber folds into the band.
+   Interpolating between two samples with independent noise lowers its variance by the factor
+   (1 - f)² + f² (f the fraction between them, down to 1/2), so a filter tuned to the sensor's
+   noise sees smaller innovations than on the sensor's own samples.
 6. **Gaps.** Where two consecutive measurement samples are more than 3 times their median
    spacing and more than Δs apart, the grid points between them are bridged linearly, as the
    report bridges lost samples, and the gap is listed (``gaps``, start and end s); ``bridged``

@@ -395,7 +395,12 @@ def test_a_recording_without_truth_gives_an_estimate_bag_and_a_report_without_ve
     error = alignment[steady] - alignment_truth[steady]
     nrmse = np.sqrt(np.mean(error**2) / np.mean(alignment_truth[steady] ** 2))
     assert nrmse < 0.02
+    # its stamps are the recorded times, off any time grid: bag info counts no losses
     capsys.readouterr()
+    assert main(['bag', 'info', str(folder / 'bag')]) == 0
+    info = capsys.readouterr().out
+    assert 'vmv run    no' in info
+    assert 'losses     no topic on a sample grid' in info
     assert main([*command, '-o', str(tmp_path), '--json']) == 0
     assert json.loads(capsys.readouterr().out)['verdict'] is None
 
