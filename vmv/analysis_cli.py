@@ -44,9 +44,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     recording = _recording(args, need_truth=True)
     folder = args.output or recording.path.resolve().parent
     folder.mkdir(parents=True, exist_ok=True)
-    extra = None if recording.scenario_source == 'bag' else {'recording': recording.describe()}
-    if extra is None and not recording.grid.on_grid:
-        extra = {'recording': recording.describe()}
+    extra = {'recording': recording.describe()}
     report = write_report(folder, recording.bag, recording.scenario, recording.losses(), extra)
     print(_headline(folder, report))
     if not recording.grid.on_grid:
@@ -123,7 +121,8 @@ def _recording_options(p: argparse.ArgumentParser) -> None:
         '--topics',
         nargs='+',
         metavar='ROLE=TOPIC',
-        help=f'recorded topic of a role ({", ".join(ROLES)}), e.g. measurement=/car2/axle',
+        help=f'recorded topic of a role ({", ".join(ROLES)}), e.g. measurement=/car2/axle '
+        '(give the bag before --topics)',
     )
     p.add_argument(
         '--namespace', metavar='NS', help='namespace of the unmapped vmv topics, e.g. /car2'
