@@ -40,7 +40,7 @@ from bags import (
 )
 from inverse.metrics import BANDS, band_pass
 from vmv.estimators import BatchEstimate, batch_estimate, nis_health
-from vmv.recording import Recording
+from vmv.recording import VERTICAL, Recording
 from vmv.report import grid_values, vehicle_speeds, write_report
 from vmv.run_folder import bag_path
 from vmv.scenario import scenario_to_yaml
@@ -62,9 +62,14 @@ _LEVELS = {StatusLevel.OK: 'OK', StatusLevel.WARN: 'WARN', StatusLevel.ERROR: 'E
 def whole_estimate(recording: Recording, method: str) -> BatchEstimate:
     """``method`` over the whole gridded measurement."""
     grid_ns = np.arange(recording.grid.s_m.size, dtype=np.int64) * recording.scenario.run.period_ns
-    lateral, yaw, vertical = (
+    lateral, yaw = (
         grid_values(recording.bag, MEASUREMENT.name, name, grid_ns)
-        for name in ('wheelset_1/lateral', 'wheelset_1/yaw', 'wheelset_1/vertical')
+        for name in ('wheelset_1/lateral', 'wheelset_1/yaw')
+    )
+    vertical = (
+        grid_values(recording.bag, MEASUREMENT.name, VERTICAL, grid_ns)
+        if recording.has_vertical
+        else np.full(grid_ns.size, np.nan)  # no level: NaN through its own filter
     )
     return batch_estimate(recording.scenario, method, lateral, yaw, vertical)
 
@@ -159,7 +164,7 @@ def _truth_free_report(recording: Recording, method: str, result: BatchEstimate)
         )
     estimate: dict[str, Any] = {
         'alignment': _channel(result.alignment_m[steady], spacing),
-        'level': _channel(result.level_m[steady], spacing),
+        'level': _channel(result.level_m[steady], spacing) if recording.has_vertical else None,
     }
     if result.alignment_std_m is not None:
         std = result.alignment_std_m[steady]
@@ -234,6 +239,9 @@ def estimate_markdown(report: dict[str, Any]) -> str:
         '|---|---|---|',
     ]
     for channel in ('alignment', 'level'):
+        if estimate[channel] is None:
+            lines.append(f'| {channel} | — | not measured (no {VERTICAL}) |')
+            continue
         for band, b in estimate[channel]['bands'].items():
             lines.append(f'| {channel} | {band} | {b["rms_m"] * 1e3:.3g} |')
     std = estimate['alignment_std_m']

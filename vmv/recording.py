@@ -23,12 +23,15 @@ from bags.topic_map import ROLES, TopicMap
 from vmv.report import count_losses
 from vmv.scenario import Scenario, load_scenario, parse_scenario
 
-__all__ = ['SCENARIO_KEY', 'Recording', 'load_recording']
+__all__ = ['SCENARIO_KEY', 'VERTICAL', 'Recording', 'load_recording']
 
 #: The custom data entry of metadata.yaml that holds the scenario of a vmv recording.
 SCENARIO_KEY = 'vmv/scenario'
+#: The vertical channel (the level) is optional for an estimate: an axle may measure only the
+#: lateral motion; alignment does not depend on it.
+VERTICAL = 'wheelset_1/vertical'
 _JOINTS = {
-    'measurement': ('wheelset_1/lateral', 'wheelset_1/yaw', 'wheelset_1/vertical'),
+    'measurement': ('wheelset_1/lateral', 'wheelset_1/yaw'),
     'state': ('wheelset_1/lateral',),
     'truth': ('alignment', 'gauge', 'left', 'level'),
 }
@@ -44,6 +47,11 @@ class Recording:
     scenario: Scenario
     scenario_source: str
     topics: dict[str, str]
+
+    @property
+    def has_vertical(self) -> bool:
+        """Whether the measurement has the axle's vertical displacement (for the level)."""
+        return VERTICAL in self.bag.joints[MEASUREMENT.name].names
 
     @property
     def has_truth(self) -> bool:
@@ -124,6 +132,11 @@ def load_recording(
             f'{path} has no {topic_map.topic("truth")} (truth): there is nothing to compare '
             'against; map it with --topics truth=TOPIC, or run `vmv estimate '
             f'{path} --method METHOD` for what can be said without truth'
+        )
+    if need_truth and VERTICAL not in raw.joints[MEASUREMENT.name].names:
+        raise BagError(
+            f'{path}: the measurement {topic_map.topic("measurement")} has no joint {VERTICAL}; '
+            'the report scores the level from it (`vmv estimate` works without it)'
         )
     if need_truth and STATE.name not in raw.joints:
         raise BagError(

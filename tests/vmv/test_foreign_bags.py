@@ -241,7 +241,9 @@ def _odometry(stamp_ns: int, s_m: float, speed_m_s: float) -> dict[str, Any]:
     }
 
 
-def real_looking(original: Path, out: Path, truth: bool = False) -> tuple[Path, dict[str, Any]]:
+def real_looking(
+    original: Path, out: Path, truth: bool = False, vertical: bool = True
+) -> tuple[Path, dict[str, Any]]:
     """The demo's measurement as a real vehicle's recorder would give it, without truth.
 
     Topics /car2/axle and /car2/odom; the vehicle runs 24-36 m/s along s and stands 1.5 s at
@@ -249,12 +251,15 @@ def real_looking(original: Path, out: Path, truth: bool = False) -> tuple[Path, 
     vehicle was at their s, with 0.2 ms jitter, the odometer's at 50 Hz of its own; 2 m of axle
     messages are lost after s = 250 m and 5 are recorded twice. One lz4 .mcap file, no
     metadata.yaml. ``truth``: with the track's truth and the vehicle's state on /car2/truth and
-    /car2/state, stamped as the axle's messages. Returns the file and the facts built in.
+    /car2/state, stamped as the axle's messages; ``vertical`` False: an axle that measures the
+    lateral motion only. Returns the file and the facts built in.
     """
     bag = read_run_bag(original / 'bag')
     rng = np.random.default_rng(7)
     s_k = bag.odometry_s_m
     measurement = bag.joints[MEASUREMENT.name]
+    width = 3 if vertical else 2  # wheelset_1/lateral, wheelset_1/yaw[, wheelset_1/vertical]
+    names = measurement.names[:width]
     others = {'truth': bag.joints['/track/truth'], 'state': bag.joints['/vehicle/state']}
     if not truth:
         others = {}
@@ -276,7 +281,7 @@ def real_looking(original: Path, out: Path, truth: bool = False) -> tuple[Path, 
     for k in np.flatnonzero(keep):
         stamp = T0_NS + round(t_k[k])
         messages.append(
-            (stamp, 'axle', _joint_state(stamp, measurement.names, measurement.positions[k]))
+            (stamp, 'axle', _joint_state(stamp, names, measurement.positions[k, :width]))
         )
         for kind, series in others.items():
             messages.append((stamp, kind, _joint_state(stamp, series.names, series.positions[k])))
@@ -284,7 +289,7 @@ def real_looking(original: Path, out: Path, truth: bool = False) -> tuple[Path, 
     for t in standing:  # standing still: the value at the stop plus the sensor's noise
         values = measurement.positions[stop] + rng.normal(0.0, 5e-5, 3)
         stamp = T0_NS + round(t)
-        messages.append((stamp, 'axle', _joint_state(stamp, measurement.names, values)))
+        messages.append((stamp, 'axle', _joint_state(stamp, names, values[:width])))
         for kind, series in others.items():
             at_stop = series.positions[stop]
             messages.append((stamp, kind, _joint_state(stamp, series.names, at_stop)))
@@ -461,7 +466,7 @@ def test_a_measurement_without_the_axle_joints_is_refused(
     err = capsys.readouterr().err
     assert err.count('\n') == 1
     assert "the measurement /track/truth has joints ['alignment'," in err
-    assert 'vmv needs wheelset_1/lateral, wheelset_1/yaw, wheelset_1/vertical' in err
+    assert 'vmv needs wheelset_1/lateral, wheelset_1/yaw (' in err
 
 
 def test_compare_scores_a_resampled_recording_with_truth(
@@ -486,3 +491,38 @@ def test_compare_scores_a_resampled_recording_with_truth(
         # measured: kinematic 0.1565/0.1566, wiener 0.0213/0.0200, kalman 0.0049/0.0032
         assert d1['nrmse'] == pytest.approx(d1_want['nrmse'], abs=0.005)
     assert got['response']['gain'] == pytest.approx(want['response']['gain'], rel=1e-2)
+
+
+def test_an_axle_without_the_vertical_channel_gives_the_same_alignment(
+    original: Path,
+    recording: tuple[Path, dict[str, Any]],
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    # the lateral estimators never read the vertical channel: the same alignment to the bit,
+    # and no level
+    lateral_only, _ = real_looking(original, tmp_path / 'lateral', vertical=False)
+    runs = {}
+    for name, path in (('full', recording[0]), ('lateral', lateral_only)):
+        command = ['estimate', str(path), '--scenario', str(DEMO), *TOPICS, '--method', 'wiener']
+        assert main([*command, '-o', str(tmp_path / name)]) == 0
+        folder = tmp_path / name / 'demo-wiener'
+        runs[name] = (
+            json.loads((folder / 'report.json').read_text()),
+            read_run_bag(folder / 'bag').joints[ESTIMATE.name],
+        )
+    (full, full_bag), (lateral, lateral_bag) = runs['full'], runs['lateral']
+    assert lateral['estimate']['level'] is None
+    assert full['estimate']['level']['bands']['D1']['rms_m'] > 0
+    assert lateral['estimate']['alignment'] == full['estimate']['alignment']
+    np.testing.assert_array_equal(
+        lateral_bag.position('alignment'), full_bag.position('alignment')
+    )
+    assert np.all(np.isnan(lateral_bag.position('level')))
+    # a comparison scores the level, so it needs the vertical channel
+    with_truth, _ = real_looking(original, tmp_path / 'truth', truth=True, vertical=False)
+    topics = [*TOPICS, 'truth=/car2/truth', 'state=/car2/state']
+    assert main(['compare', str(with_truth), '--scenario', str(DEMO), *topics]) == 2
+    err = capsys.readouterr().err
+    assert err.count('\n') == 1
+    assert 'has no joint wheelset_1/vertical; the report scores the level from it' in err
