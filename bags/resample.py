@@ -35,10 +35,12 @@ The resampled :class:`~bags.reader.RunBag` is stamped k T (so the report's loss 
 its s = v t hold), with the odometry's s_k; ``time_ns`` keeps the recorded time at which the
 vehicle was at s_k (the arrival at a stop), the stamp the estimate bag gives its messages.
 
-A recording already on the grid (every stamp of the measurement, odometry, state, truth and
-estimate a multiple of T from 0; the odometry's speed v and its s = v t to 1 µm) is used as it
-is (``on_grid``): vmv's own bags recorded by another writer, whose losses the report then
-counts as the comparator does.
+A recording stamped as a simulation is (every stamp of the measurement, odometry, state, truth
+and estimate a multiple of T from 0) is used as it is (``on_grid``): vmv's own runs, whoever
+recorded them. There the time grid is the true distance grid (the simulator's s = v t), as the
+comparator scores it: an odometry error of the scenario (sensor.odometry_*) stays an error the
+estimator sees, not a distortion of the grid, and lost samples are counted as the comparator
+counts them.
 """
 
 from dataclasses import dataclass, field, replace
@@ -57,7 +59,6 @@ __all__ = ['DistanceGrid', 'Resampled', 'resample_run']
 STANDSTILL_FRACTION = 1e-3
 #: A step of more than this many median steps (and more than Δs) is a gap.
 GAP_FACTOR = 3.0
-_ON_GRID_S_M = 1e-6
 _JOINT_TOPICS = (MEASUREMENT.name, STATE.name, TRUTH.name, ESTIMATE.name)
 
 
@@ -136,29 +137,26 @@ def _merge_stops(
     return s_m[first], sums / counts.reshape((-1,) + (1,) * (values.ndim - 1)), first
 
 
-def _on_grid(bag: RunBag, period_ns: int, speed_m_s: float) -> bool:
+def _on_grid(bag: RunBag, period_ns: int) -> bool:
     for topic in (*_JOINT_TOPICS, ODOMETRY.name):
         stamps = np.asarray(bag.stamps_ns.get(topic, []), dtype=np.int64)
         if stamps.size and (np.any(stamps < 0) or np.any(stamps % period_ns)):
             return False
-    t_s = bag.odometry_stamps_ns * 1e-9
-    return bool(
-        np.all(bag.odometry_speed_m_s == speed_m_s)
-        and np.all(np.abs(bag.odometry_s_m - speed_m_s * t_s) <= _ON_GRID_S_M)
-    )
+    return True
 
 
-def _as_recorded(bag: RunBag, period_ns: int, spacing_m: float, speed_m_s: float) -> Resampled:
+def _as_recorded(bag: RunBag, period_ns: int, spacing_m: float) -> Resampled:
     stamps = bag.joints[MEASUREMENT.name].stamps_ns
     samples = int(stamps.max()) // period_ns + 1
     time_ns = np.arange(samples, dtype=np.int64) * period_ns
+    speeds = bag.odometry_speed_m_s
     grid = DistanceGrid(
         spacing_m=spacing_m,
         s_m=np.arange(samples, dtype=np.float64) * spacing_m,
         time_ns=time_ns,
         bridged=np.zeros(samples, dtype=bool),
         on_grid=True,
-        speed_m_s=(speed_m_s, speed_m_s, speed_m_s),
+        speed_m_s=(float(speeds.min()), float(speeds.mean()), float(speeds.max())),
     )
     return Resampled(bag, grid)
 
@@ -181,8 +179,8 @@ def resample_run(bag: RunBag, period_ns: int, speed_m_s: float) -> Resampled:
     spacing_m = speed_m_s * period_ns * 1e-9
     if MEASUREMENT.name not in bag.joints or bag.odometry_stamps_ns.size < 2:
         raise BagError('the recording needs a measurement and at least 2 odometry messages')
-    if _on_grid(bag, period_ns, speed_m_s):
-        return _as_recorded(bag, period_ns, spacing_m, speed_m_s)
+    if _on_grid(bag, period_ns):
+        return _as_recorded(bag, period_ns, spacing_m)
     repeated: dict[str, int] = {}
     out_of_order: dict[str, int] = {}
     keep, repeated[ODOMETRY.name], out_of_order[ODOMETRY.name] = _sorted_unique(

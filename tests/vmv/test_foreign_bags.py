@@ -526,3 +526,28 @@ def test_an_axle_without_the_vertical_channel_gives_the_same_alignment(
     err = capsys.readouterr().err
     assert err.count('\n') == 1
     assert 'has no joint wheelset_1/vertical; the report scores the level from it' in err
+
+
+def test_a_simulated_run_with_odometry_error_is_compared_on_its_time_grid(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # the odometer reads 0.5 % long with noise, the truth is on the true distance: a recording
+    # stamped as a simulation keeps its time grid, so compare repeats the comparator's report
+    scenario = load_scenario(REPO / 'config' / 'cases' / 'german_low_30_drift.yaml')
+    scenario = dataclasses.replace(
+        scenario, run=dataclasses.replace(scenario.run, distance_m=400.0)
+    )
+    folder, report = run_offline(scenario, tmp_path, plots=False)
+    foreign = rewrite(
+        folder / 'bag', tmp_path / 'f', compression=CompressionType.ZSTD, files=2, metadata=True
+    )
+    for bag, extra in (
+        (folder / 'bag', []),
+        (foreign, ['--scenario', str(folder / 'scenario.yaml')]),
+    ):
+        out = tmp_path / ('a' if not extra else 'b')
+        assert main(['compare', str(bag), *extra, '-o', str(out)]) == 0
+        again = json.loads((out / 'report.json').read_text())
+        assert again['recording']['grid']['on_grid'] is True
+        assert again['recording']['grid']['recorded_speed_m_s']['mean'] != pytest.approx(30.0)
+        assert_same_report(again, report)
