@@ -105,10 +105,16 @@ class Resampled:
     grid: DistanceGrid
 
 
-def _sorted_unique(stamps: NDArray[np.int64]) -> tuple[NDArray[np.intp], int, int]:
+def _sorted_unique(stamps: NDArray[np.int64], topic: str) -> tuple[NDArray[np.intp], int, int]:
     """Indices of the first message of each stamp in stamp order, repeated, out of order."""
     order = np.argsort(stamps, kind='stable')
     unique, first = np.unique(stamps[order], return_index=True)
+    if unique.size < stamps.size / 2:
+        raise BagError(
+            f'{topic}: {stamps.size - unique.size} of {stamps.size} messages repeat a header '
+            'stamp; vmv places each message by its header.stamp, which the publisher must fill '
+            'with the time of the measurement'
+        )
     out_of_order = int(np.sum(stamps[1:] < np.maximum.accumulate(stamps)[:-1]))
     return order[first], int(stamps.size - unique.size), out_of_order
 
@@ -184,7 +190,7 @@ def resample_run(bag: RunBag, period_ns: int, speed_m_s: float) -> Resampled:
     repeated: dict[str, int] = {}
     out_of_order: dict[str, int] = {}
     keep, repeated[ODOMETRY.name], out_of_order[ODOMETRY.name] = _sorted_unique(
-        bag.odometry_stamps_ns
+        bag.odometry_stamps_ns, ODOMETRY.name
     )
     odo_t = bag.odometry_stamps_ns[keep]
     odo = np.column_stack([bag.odometry_s_m[keep], bag.odometry_speed_m_s[keep]])
@@ -196,7 +202,7 @@ def resample_run(bag: RunBag, period_ns: int, speed_m_s: float) -> Resampled:
         joints = bag.joints.get(topic)
         if joints is None or joints.stamps_ns.size == 0:
             continue
-        index, repeated[topic], out_of_order[topic] = _sorted_unique(joints.stamps_ns)
+        index, repeated[topic], out_of_order[topic] = _sorted_unique(joints.stamps_ns, topic)
         t = joints.stamps_ns[index]
         inside = (t >= odo_t[0]) & (t <= odo_t[-1])
         outside[topic] = int(np.sum(~inside))

@@ -170,3 +170,13 @@ def test_messages_outside_the_odometry_and_a_reversing_vehicle() -> None:
     back[200:] = 2 * back[199] - back[200:]
     with pytest.raises(BagError, match='the vehicle reverses'):
         resample_run(_bag(t, _f(back), t, back), PERIOD_NS, SPEED_M_S)
+
+
+def test_header_stamps_that_are_not_filled_are_refused() -> None:
+    t = np.arange(400, dtype=np.int64) * PERIOD_NS + 10**9
+    s = (t - 10**9) * 1e-9 * SPEED_M_S
+    zeros = np.full(t.size, 7, dtype=np.int64)
+    with pytest.raises(
+        BagError, match=r'/vehicle/measurement: 399 of 400 messages repeat a header'
+    ):
+        resample_run(_bag(zeros, _f(s), t, s), PERIOD_NS, SPEED_M_S)
