@@ -57,6 +57,7 @@ _TRUST_NOTE = (
     'the only truth-free consistency test'
 )
 _LEVELS = {StatusLevel.OK: 'OK', StatusLevel.WARN: 'WARN', StatusLevel.ERROR: 'ERROR'}
+_SEVERITY = ['OK', 'WARN', 'ERROR', 'STALE']
 
 
 def whole_estimate(recording: Recording, method: str) -> BatchEstimate:
@@ -141,8 +142,7 @@ def _diagnostics(recording: Recording) -> dict[str, Any]:
             entry = summary.setdefault(status.name, {'messages': 0, 'worst_level': 'OK'})
             entry['messages'] += 1
             level = _LEVELS.get(status.level, 'STALE')
-            order = ['OK', 'WARN', 'ERROR', 'STALE']
-            if order.index(level) > order.index(entry['worst_level']):
+            if _SEVERITY.index(level) > _SEVERITY.index(entry['worst_level']):
                 entry['worst_level'] = level
             entry['last_message'] = status.message
     return summary
