@@ -79,7 +79,11 @@ def estimate_headline(folder: Path, recording: Recording, report: dict[str, Any]
             f'  health: NIS mean {health["nis_mean"]:.3f}, '
             + ('consistent' if health['consistent'] else 'NOT consistent')
         )
-    lines.append('  per-window trust flags: not computed (issue 13)')
+    windows = report['windows']
+    lines.append(
+        f'  trust flag: {sum(w["trusted"] for w in windows)} of {len(windows)} windows of 200 m '
+        'trusted (no verdict beside them: no truth)'
+    )
     return '\n'.join(lines)
 
 

@@ -13,7 +13,8 @@ figure, not an error), its posterior standard deviation along s where the method
 Kalman filter's normalised-innovation (NIS) health, the vehicle's speed against its critical
 speed, the recorded diagnostics, and the recording's grid (gaps, stops, repeated stamps). The
 wheelset's response class (p:q, gain, phase) is defined against a known forcing, so it is not
-derivable without truth; per-window trust flags do not exist yet.
+derivable without truth. The per-window trust flag (inverse/trust.py) needs no truth: it is
+computed from the measurement as in every report, with no verdict beside it.
 """
 
 import json
@@ -39,9 +40,10 @@ from bags import (
     odometry_cdr,
 )
 from inverse.metrics import BANDS, band_pass
+from inverse.trust import TrustRule
 from vmv.estimators import BatchEstimate, batch_estimate, nis_health
 from vmv.recording import VERTICAL, Recording
-from vmv.report import grid_values, vehicle_speeds, write_report
+from vmv.report import grid_values, trust_windows, vehicle_speeds, write_report
 from vmv.run_folder import bag_path
 from vmv.scenario import scenario_to_yaml
 
@@ -52,21 +54,28 @@ NO_VERDICT = (
     'the recording has no track/truth, so no truth-based verdict exists: no error, NRMSE, '
     'coherence, pass or fail; what follows is what the measurement alone says'
 )
-_TRUST_NOTE = (
-    'per-window trust flags are not computed (planned, issue 13); the Kalman NIS health is '
-    'the only truth-free consistency test'
-)
 _LEVELS = {StatusLevel.OK: 'OK', StatusLevel.WARN: 'WARN', StatusLevel.ERROR: 'ERROR'}
 _SEVERITY = ['OK', 'WARN', 'ERROR', 'STALE']
 
 
-def whole_estimate(recording: Recording, method: str) -> BatchEstimate:
-    """``method`` over the whole gridded measurement."""
+def _number(value: float | None) -> str:
+    return '—' if value is None else f'{value:.2f}'
+
+
+def _measured(recording: Recording) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Lateral displacement and yaw of the leading wheelset on the recording's grid."""
     grid_ns = np.arange(recording.grid.s_m.size, dtype=np.int64) * recording.scenario.run.period_ns
     lateral, yaw = (
         grid_values(recording.bag, MEASUREMENT.name, name, grid_ns)
         for name in ('wheelset_1/lateral', 'wheelset_1/yaw')
     )
+    return lateral, yaw
+
+
+def whole_estimate(recording: Recording, method: str) -> BatchEstimate:
+    """``method`` over the whole gridded measurement."""
+    grid_ns = np.arange(recording.grid.s_m.size, dtype=np.int64) * recording.scenario.run.period_ns
+    lateral, yaw = _measured(recording)
     vertical = (
         grid_values(recording.bag, MEASUREMENT.name, VERTICAL, grid_ns)
         if recording.has_vertical
@@ -204,9 +213,25 @@ def _truth_free_report(recording: Recording, method: str, result: BatchEstimate)
         'estimate': estimate,
         'health': None if result.nis is None else nis_health(result.nis[steady]),
         'diagnostics': _diagnostics(recording),
-        'trust_flags': None,
-        'trust_flags_note': _TRUST_NOTE,
+        'trust_rule': TrustRule().describe(),
+        'windows': _windows(recording, method, result, steady),
     }
+
+
+def _windows(
+    recording: Recording, method: str, result: BatchEstimate, steady: NDArray[np.bool_]
+) -> list[dict[str, Any]]:
+    """The method's 200 m windows with the truth-free trust flag (no verdict: no truth)."""
+    full = result if method == 'kalman_full' else whole_estimate(recording, 'kalman_full')
+    lateral, yaw = _measured(recording)
+    return trust_windows(
+        recording.scenario,
+        {method: result.alignment_m[steady]},
+        None if full.nis is None else full.nis[steady],
+        recording.grid.s_m[steady],
+        lateral[steady],
+        yaw[steady],
+    )[method]
 
 
 def estimate_markdown(report: dict[str, Any]) -> str:
@@ -264,7 +289,21 @@ def estimate_markdown(report: dict[str, Any]) -> str:
             f'the 95 % interval: {"consistent" if health["consistent"] else "NOT consistent"}.',
             '',
         ]
-    lines += [f'Trust flags: {report["trust_flags_note"]}.', '']
+    windows = report['windows']
+    trusted = sum(w['trusted'] for w in windows)
+    lines += [
+        f'Trust flag ({report["trust_rule"]}): {trusted} of {len(windows)} windows of 200 m '
+        'trusted.',
+        '',
+        '| from [m] | to [m] | trusted | mean NIS | unexplained | unobservable |',
+        '|---|---|---|---|---|---|',
+        *(
+            f'| {w["start_m"]:.0f} | {w["end_m"]:.0f} | {"yes" if w["trusted"] else "no"} | '
+            f'{_number(w["nis_mean"])} | {w["unexplained"]:.2f} | {w["unobservable"]:.2f} |'
+            for w in windows
+        ),
+        '',
+    ]
     return '\n'.join(lines) + '\n'
 
 

@@ -384,12 +384,18 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
                     'phase_rad': math.atan2(ratio.imag, ratio.real),
                 }
         estimators[method] = entry
-    trust = TrustRule()
-    windows = window_slices(int(steady.sum()), spacing, trust.window_m)
-    if windows:
-        _add_windows(
-            estimators, results, scenario, steady, s_m, alignment, lateral, yaw, windows, trust
-        )
+    full = results['kalman_full'].nis
+    windows = trust_windows(
+        scenario,
+        {method: result.alignment_m[steady] for method, result in results.items()},
+        None if full is None else full[steady],
+        s_m[steady],
+        lateral[steady],
+        yaw[steady],
+        alignment,
+    )
+    for method, entries in windows.items():
+        estimators[method]['alignment']['windows'] = entries
     response = _response(
         forcing,
         grid_values(bag, STATE.name, 'wheelset_1/lateral', grid)[steady],
@@ -417,26 +423,25 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
     }
 
 
-def _add_windows(
-    estimators: dict[str, Any],
-    results: dict[str, BatchEstimate],
+def trust_windows(
     scenario: Scenario,
-    steady: NDArray[np.bool_],
+    estimates: dict[str, NDArray[np.float64]],
+    full_nis: NDArray[np.float64] | None,
     s_m: NDArray[np.float64],
-    alignment: NDArray[np.float64],
     lateral: NDArray[np.float64],
     yaw: NDArray[np.float64],
-    windows: list[slice],
-    trust: TrustRule,
-) -> None:
-    """``alignment.windows`` of every estimator: the truth-free trust flag (inverse/trust.py)
-    beside the truth-based D1 verdict of the same window."""
+    truth: NDArray[np.float64] | None = None,
+) -> dict[str, list[dict[str, Any]]]:
+    """Per method, the 200 m windows of the evaluated record (every array (n,) on its grid
+    ``s_m``) with the truth-free trust flag and its indicators (inverse/trust.py), and the
+    truth-based D1 verdict of the window when ``truth`` is given ('verdict': None without)."""
+    trust = TrustRule()
     spacing = float(s_m[1] - s_m[0])
-    full = results['kalman_full'].nis
-    nis = nis_windows(full[steady], windows) if full is not None else np.full(len(windows), np.nan)
-    omega = np.asarray(
-        2.0 * math.pi * np.fft.rfftfreq(int(steady.sum()), spacing), dtype=np.float64
-    )
+    windows = window_slices(s_m.size, spacing, trust.window_m)
+    if not windows:
+        return {method: [] for method in estimates}
+    nis = nis_windows(full_nis, windows) if full_nis is not None else np.full(len(windows), np.nan)
+    omega = np.asarray(2.0 * math.pi * np.fft.rfftfreq(s_m.size, spacing), dtype=np.float64)
     response = alignment_response(scenario, omega)
     sensor = scenario.sensor
     noise = (
@@ -445,24 +450,25 @@ def _add_windows(
     )
     spectrum = optimal_error_spectrum(response, omega, noise, spacing)
     rule = VerdictRule()
-    s_steady = s_m[steady]
-    for method, result in results.items():
-        estimate = result.alignment_m[steady]
-        unexplained = unexplained_fraction(
-            estimate, lateral[steady], yaw[steady], response, spacing, windows
-        )
+    out = {}
+    for method, estimate in estimates.items():
+        unexplained = unexplained_fraction(estimate, lateral, yaw, response, spacing, windows)
         unobservable = unobservable_fraction(estimate, spectrum, spacing, windows)
         entries = []
         for window, nis_mean, fraction, hidden in zip(
             windows, nis, unexplained, unobservable, strict=True
         ):
-            verdict = band_table(
-                alignment[window], estimate[window], spacing, {'D1': BANDS['D1']}, rule
-            )['D1']['verdict']
+            verdict = (
+                None
+                if truth is None
+                else band_table(
+                    truth[window], estimate[window], spacing, {'D1': BANDS['D1']}, rule
+                )['D1']['verdict']
+            )
             entries.append(
                 {
-                    'start_m': float(s_steady[window.start]),
-                    'end_m': float(s_steady[window.stop - 1] + spacing),
+                    'start_m': float(s_m[window.start]),
+                    'end_m': float(s_m[window.stop - 1] + spacing),
                     'trusted': trust.trusted(float(nis_mean), float(fraction), float(hidden)),
                     'verdict': verdict,
                     'nis_mean': None if math.isnan(nis_mean) else float(nis_mean),
@@ -470,7 +476,8 @@ def _add_windows(
                     'unobservable': float(hidden),
                 }
             )
-        estimators[method]['alignment']['windows'] = entries
+        out[method] = entries
+    return out
 
 
 def _fmt(value: Any, scale: float = 1.0, digits: int = 3) -> str:

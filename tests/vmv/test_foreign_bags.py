@@ -348,7 +348,7 @@ def test_a_recording_without_truth_gives_an_estimate_bag_and_a_report_without_ve
     assert main([*command, '-o', str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert out.startswith(f'no track/truth in {path}: no truth-based verdict exists')
-    assert 'per-window trust flags: not computed' in out
+    assert 'windows of 200 m trusted (no verdict beside them: no truth)' in out
     folder = tmp_path / 'demo-kalman'
     report = json.loads((folder / 'report.json').read_text())
     assert report['truth'] is False
@@ -359,7 +359,10 @@ def test_a_recording_without_truth_gives_an_estimate_bag_and_a_report_without_ve
         key.endswith('/verdict') and v for key, v in _leaves(report) if key != '/verdict'
     )
     assert report['response']['kind'] is None
-    assert report['trust_flags'] is None
+    windows = report['windows']
+    assert windows
+    assert all(w['verdict'] is None for w in windows)
+    assert all(isinstance(w['trusted'], bool) and w['nis_mean'] > 0 for w in windows)
     assert report['health']['nis_mean'] > 0
     assert report['recording']['topics'] == {
         'measurement': '/car2/axle',
