@@ -56,12 +56,15 @@ Array = NDArray[np.float64]
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class TrustRule:
-    """Thresholds of the trust flag: mean NIS per window and unexplained measured fraction.
+    """Thresholds of the trust flag: mean NIS, unexplained and unobservable fractions per window.
 
-    The defaults were set on the German-low random track under the linear wheelset and the
-    half car (DTU table and S1002, full and 0.2 amplitude) and checked on seed 002's study: a mean
-    NIS up to 4 (twice χ²(2)'s mean: correlated innovations of a slightly wrong model) and an
-    unexplained fraction up to 0.3 of the measured D1 motion.
+    Set by measurement on five runs of the German-low track (the linear wheelset; the half car on
+    the DTU table and on S1002, at full and at 0.2 amplitude): a mean NIS up to 3 (χ²(2)'s mean is
+    2; 1.7-2.1 where the linear model holds, 2.1-7.5 where it does not), up to half of the
+    measured D1 motion unexplained (0.03-0.45 for estimates that pass, 1-3 for the raw and
+    the kinematic estimates under the half car) and a best linear D1 error up to half the
+    estimate's D1 RMS (the verdict's NRMSE limit). Checked on other runs by the studies'
+    confusion tables (README).
     """
 
     window_m: float = 200.0
