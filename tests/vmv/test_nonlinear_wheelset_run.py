@@ -71,4 +71,11 @@ def test_the_nonlinear_wheelset_drives_the_pipeline(tmp_path: Path) -> None:
     assert 0.0 < report['response']['gain'] < 10.0
     # the estimators model the table's contact, not the linear wheelset's conicity 0.15
     assert report['kinematic_wavelength_m'] > 2 * scenario.vehicle.kinematic_wavelength_m
-    assert set(report['estimators']) == {'raw', 'kinematic', 'wiener', 'kalman', 'kalman_rts'}
+    assert set(report['estimators']) == {
+        'raw',
+        'kinematic',
+        'wiener',
+        'kalman',
+        'kalman_rts',
+        'kalman_full',
+    }
