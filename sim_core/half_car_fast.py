@@ -31,6 +31,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from sim_core import half_car_kernel, integrate_rosw
 from sim_core.errors import ParameterError
 from sim_core.half_car import (
     CREEP_LAWS,
@@ -49,382 +50,248 @@ __all__ = ['simulate_fast', 'warm_up']
 
 Array = NDArray[np.float64]
 
-# Dormand & Prince (1980) RK5(4)7FM: nodes C, matrix A, weights B (5th order) and E = B - B*.
-_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
-_A = np.array(
-    [
-        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        [1 / 5, 0.0, 0.0, 0.0, 0.0, 0.0],
-        [3 / 40, 9 / 40, 0.0, 0.0, 0.0, 0.0],
-        [44 / 45, -56 / 15, 32 / 9, 0.0, 0.0, 0.0],
-        [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0.0, 0.0],
-        [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656, 0.0],
-        [35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84],
-    ]
-)
-_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
-# Continuous extension: x(t + θh) = x + h Σ_j k_j (P_j1 θ + P_j2 θ² + P_j3 θ³ + P_j4 θ⁴).
-_P = np.array(
-    [
-        [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
-        [0.0, 0.0, 0.0, 0.0],
-        [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
-        [0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
-        [
-            0.0,
-            127303824393 / 49829197408,
-            -318862633887 / 49829197408,
-            701980252875 / 199316789632,
-        ],
-        [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
-        [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
-    ]
-)
-for _table in (_C, _A, _E, _P):
-    _table.flags.writeable = False
+# numba keys the cache of this file's kernels on this file only: a change of a compiled callee in
+# another module must come with its new VERSION here (the check below fails until it does).
+_CALLEE_VERSIONS = {'integrate_rosw': 1, 'half_car_kernel': 1}
+if (integrate_rosw.VERSION, half_car_kernel.VERSION) != tuple(_CALLEE_VERSIONS.values()):
+    raise ImportError(
+        'sim_core.half_car_fast: update _CALLEE_VERSIONS to the compiled modules it calls '
+        f'(integrate_rosw {integrate_rosw.VERSION}, half_car_kernel {half_car_kernel.VERSION})'
+    )
+
+#: Steps between refreshes of the wheelsets' Jacobian blocks (also after every rejected step).
+JACOBIAN_EVERY = 4
+_FLAGS = {'nsz', 'arcp', 'contract', 'afn', 'reassoc'}  # fast-math, keeping the NaN/Inf checks
 
 
-# fast-math without 'nnan'/'ninf', so that the finiteness checks survive optimisation
-@njit(cache=True, error_model='numpy', fastmath={'nsz', 'arcp', 'contract', 'afn', 'reassoc'})
+@njit(cache=True, error_model='numpy', fastmath=_FLAGS)
+def _time_at(s_m: float, v0: float, acc: float) -> float:
+    """Time at which the leading wheelset reaches s_m."""
+    if acc == 0.0:
+        return s_m / v0
+    return (-v0 + math.sqrt(max(v0 * v0 + 2.0 * acc * s_m, 0.0))) / acc
+
+
+@njit(cache=True, error_model='numpy', fastmath=_FLAGS)
+def _flags(diag: Array, par: Array) -> tuple[bool, bool, bool]:
+    """(flange climb, a wheel unloaded, a Y/Q above Nadal's limit) from contact values."""
+    climb = False
+    lifted = False
+    over = False
+    for i in range(2):
+        if diag[i, 0, 0] > par[6] or diag[i, 1, 0] < par[7]:
+            climb = True
+        if diag[i, 0, 1] <= 0.0 or diag[i, 1, 1] <= 0.0:
+            lifted = True
+        for side in range(2):
+            if diag[i, side, 3] > 0.0 and diag[i, side, 2] > par[8] * diag[i, side, 3]:
+                over = True
+    return climb, lifted, over
+
+
+@njit(cache=True, error_model='numpy', fastmath=_FLAGS)
+def _onset(
+    kind: int, t: float, h: float, x: Array, f0: Array, x1: Array, f1: Array, tabs: Array,
+    u0: float, inv_step: float, par: Array, trk: Array, v0: float, acc: float, rails: Array,
+    rail_s0: float, rail_inv_ds: float,
+) -> float:  # fmt: skip
+    """Time in (t, t + h] at which flag ``kind`` of :func:`_flags` turns on, by bisection (2⁻³⁰ h)
+    on the step's interpolant; it is off at t and on at t + h."""
+    xs = np.empty(x.shape[0])
+    forces = np.empty(5)
+    diag = np.zeros((2, 2, 5))
+    low, high = 0.0, 1.0
+    for _ in range(30):
+        mid = 0.5 * (low + high)
+        integrate_rosw.hermite(x, f0, x1, f1, h, mid, xs, 0)
+        for i in range(2):
+            half_car_kernel.wheelset_forces(
+                i, t + mid * h, xs, tabs, u0, inv_step, par, trk, v0, acc, rails, rail_s0,
+                rail_inv_ds, forces, diag,
+            )  # fmt: skip
+        if _flags(diag, par)[kind]:
+            high = mid
+        else:
+            low = mid
+    return t + high * h
+
+
+@njit(cache=True, error_model='numpy', fastmath=_FLAGS)
 def _integrate(
     x0: Array, mass: Array, nz_row: NDArray[np.int64], nz_col: NDArray[np.int64],
-    nz_val: Array, Q0: Array, tabs: Array, u0: float, inv_step: float,
-    par: Array, trk: Array, v0: float, acc: float, t_end: float, s_spacing: float, out: Array,
-    rtol: float, atol: Array, h_max: float, max_steps: int, ca: Array, cc: Array, ce: Array,
-    cp: Array, rails: Array, rail_s0: float, rail_inv_ds: float, loads: Array, eval_rows: int,
+    nz_val: Array, Q0: Array, stiffness: Array, damping: Array, tabs: Array, u0: float,
+    inv_step: float, par: Array, trk: Array, v0: float, acc: float, t_end: float,
+    s_spacing: float, out: Array, rtol: float, atol: Array, h_max: float, max_steps: int,
+    rails: Array, rail_s0: float, rail_inv_ds: float, index: NDArray[np.int64],
+    jacobian_every: int,
 ) -> tuple[int, int, float, float, int, int]:  # fmt: skip
     """Integrate from x0 over [0, t_end]; rows of ``out`` at s = k s_spacing; see the module doc.
 
-    With ``eval_rows`` > 0 nothing is integrated: the right-hand side is evaluated at the first
-    ``eval_rows`` rows of ``out`` (states at s = k s_spacing) and ``loads`` (n_out, 2, 2, 3)
-    receives (Y, Q, N) of every wheel there (those of :func:`sim_core.half_car.wheel_loads`); the
-    same function does both so that the right-hand side exists once and numba's cache works.
-
-    par = [r0, I_spin, G, μ, law, wheelbase, climb_left, climb_right, nadal_limit, nadal_window,
-    lift_window]
-    trk = [A_align, λ_align, φ_align, A_gauge, λ_gauge, φ_gauge, run_in, tabulated]; with
-    tabulated = 1 the rails (n, 2) = (y_left, y_right) at s = rail_s0 + k / rail_inv_ds are
-    interpolated linearly instead of the sinusoid.
-    Returns (rows written, reason index, t_stop, s_stop, steps, evaluations).
+    Returns (rows written, reason index, t_stop, s_stop, steps, evaluations); a Jacobian
+    refresh counts as 10 evaluations (20 wheelset contacts, as many as 10 right-hand sides).
     """
-    n_state = 30
-    ndof = 14
-    n_tab = tabs.shape[1]
-    r0, i_spin, g_mod, mu = par[0], par[1], par[2], par[3]
-    law = int(par[4])
-    wheelbase, climb_l, climb_r, nadal, nadal_window = par[5], par[6], par[7], par[8], par[9]
-    lift_window = par[10]
-    amp_a, lam_a, ph_a, amp_g, lam_g, ph_g, run_in = (
-        trk[0], trk[1], trk[2], trk[3], trk[4], trk[5], trk[6],
-    )  # fmt: skip
-    two_pi = 2.0 * math.pi
-    tabulated = trk[7] != 0.0
-    n_rail = rails.shape[0]
-    k = np.zeros((7, n_state))
+    n_state = x0.shape[0]
     x = x0.copy()
-    xs = np.zeros(n_state)
-    x_new = np.zeros(n_state)
-    qv = np.zeros(ndof)
-    diag = np.zeros((2, 2, 5))  # per wheelset and wheel: u, approach, Y, Q, N at the FSAL stage
-    row = np.zeros(14)
+    x_new = np.empty(n_state)
+    xs = np.empty(n_state)
+    f0 = np.empty(n_state)
+    f1 = np.empty(n_state)
+    fs = np.empty(n_state)
+    right = np.empty(n_state)
+    err = np.empty(n_state)
+    u = np.zeros((integrate_rosw.N_STAGES, n_state))
+    forces = np.zeros((2, 5))
+    forces_new = np.zeros((2, 5))
+    forces_stage = np.zeros((2, 5))
+    diag = np.zeros((2, 2, 5))
+    diag_new = np.zeros((2, 2, 5))
+    diag_stage = np.zeros((2, 2, 5))
+    jac = np.zeros((2, 9, 9))
+    f_t = np.zeros(n_state)
+    lu = np.zeros((2, 5, 5))
+    piv = np.zeros((2, 5), dtype=np.int64)
     n_out = out.shape[0]
-    written = 0
     t = 0.0
-    h = min(1e-4, h_max)
-    steps = 0
-    nfev = 0
-    have_k0 = False
-    reason = 0
-    nadal_start = -1.0
-    lift_start = -1.0
-    err_old = 1e-4
-    # first output row: the initial state
-    if n_out > 0 and eval_rows == 0:
+    half_car_kernel.rhs(
+        t, x, mass, nz_row, nz_col, nz_val, Q0, tabs, u0, inv_step, par, trk, v0, acc, rails,
+        rail_s0, rail_inv_ds, f0, forces, diag,
+    )  # fmt: skip
+    nfev = 1
+    written = 0
+    if n_out > 0:
         for j in range(n_state):
             out[0, j] = x[j]
         written = 1
-    evaluating = eval_rows > 0
-    while (evaluating and written < eval_rows) or (not evaluating and t < t_end * (1 - 1e-14)):
-        if evaluating:  # the state of row `written`, at its instant, with a zero step
-            s_k = written * s_spacing
-            if acc == 0.0:
-                t = s_k / v0
-            else:
-                t = (-v0 + math.sqrt(max(v0 * v0 + 2.0 * acc * s_k, 0.0))) / acc
-            for j in range(n_state):
-                x[j] = out[written, j]
-            h = 0.0
-        elif steps >= max_steps:
+    climb, lifted, over = _flags(diag, par)
+    lift_start = 0.0 if lifted else -1.0
+    nadal_start = 0.0 if over else -1.0
+    reason = 1 if climb else (3 if over and par[9] <= 0.0 else (2 if lifted and par[10] <= 0.0 else 0))
+    if reason != 0:
+        return written, reason, 0.0, 0.0, 0, nfev
+    h = min(1e-3, h_max, t_end)
+    err_old = 1.0
+    controlled = False
+    age = jacobian_every
+    steps = 0
+    while t < t_end * (1.0 - 1e-14):
+        if steps >= max_steps:
             reason = 5
             break
-        elif t + h > t_end:
+        if t + h > t_end:
             h = t_end - t
-        for stage in range(7):
-            if (stage == 0 and have_k0) or (evaluating and stage < 6):
-                continue
-            ts = t + cc[stage] * h
-            for j in range(n_state):
-                acc_j = x[j]
-                for m in range(stage):
-                    acc_j += h * ca[stage, m] * k[m, j]
-                xs[j] = acc_j
-            if stage == 6:
-                for j in range(n_state):
-                    x_new[j] = xs[j]
-            # ---------------- right-hand side at (ts, xs) -> k[stage] ----------------
-            nfev += 1
-            s_lead = v0 * ts + 0.5 * acc * ts * ts
-            v = v0 + acc * ts
-            for r in range(ndof):
-                qv[r] = Q0[r]
-            for e in range(nz_val.shape[0]):  # Q -= [K C] [q; q̇], non-zeros only
-                qv[nz_row[e]] -= nz_val[e] * xs[nz_col[e]]
-            for i in range(2):
-                s_i = s_lead - i * wheelbase
-                if tabulated:  # rails sampled on a uniform s grid
-                    pos_s = (s_i - rail_s0) * rail_inv_ds
-                    kr = math.floor(pos_s)
-                    if kr < 0:
-                        kr = 0
-                    elif kr > n_rail - 2:
-                        kr = n_rail - 2
-                    fr = min(max(pos_s - kr, 0.0), 1.0)
-                    y_left = rails[kr, 0] + fr * (rails[kr + 1, 0] - rails[kr, 0])
-                    y_right = rails[kr, 1] + fr * (rails[kr + 1, 1] - rails[kr, 1])
-                else:  # sinusoidal track with its run-in window (sim_core.track)
-                    w = 1.0
-                    if run_in > 0.0 and s_i < run_in:
-                        ratio = max(s_i / run_in, 0.0)
-                        w = 0.5 * (1.0 - math.cos(math.pi * ratio))
-                    align = 0.0
-                    if amp_a != 0.0:
-                        align = w * amp_a * math.sin(two_pi * s_i / lam_a + ph_a)
-                    gauge = 0.0
-                    if amp_g != 0.0:
-                        gauge = w * amp_g * math.sin(two_pi * s_i / lam_g + ph_g)
-                    y_left = align + 0.5 * gauge
-                    y_right = align - 0.5 * gauge
-                b4 = 4 * i
-                y, z, phi, psi = xs[b4], xs[b4 + 1], xs[b4 + 2], xs[b4 + 3]
-                yd, zd = xs[ndof + b4], xs[ndof + b4 + 1]
-                phid, psid = xs[ndof + b4 + 2], xs[ndof + b4 + 3]
-                omega = v / r0 + xs[2 * ndof + i]
-                # roll angles stay below 0.1 rad: Taylor to φ⁵ / φ⁶ is exact to 2e-11 there
-                p2 = phi * phi
-                cos_phi = 1.0 - p2 * (0.5 - p2 * (1.0 / 24.0 - p2 / 720.0))
-                sin_phi = phi * (1.0 - p2 * (1.0 / 6.0 - p2 / 120.0))
-                tot_y = 0.0
-                tot_z = 0.0
-                tot_roll = 0.0
-                tot_yaw = 0.0
-                tot_spin = 0.0
-                for side in range(2):
-                    if side == 0:
-                        sg = 1.0
-                        u = y - y_left
-                    else:
-                        sg = -1.0
-                        u = y - y_right
-                    pos = (u - u0) * inv_step
-                    kk = math.floor(pos)
-                    if kk < 0:
-                        kk = 0
-                    elif kk > n_tab - 2:
-                        kk = n_tab - 2
-                    frac = min(max(pos - kk, 0.0), 1.0)
-                    for col in range(14):
-                        lo = tabs[side, kk, col]
-                        row[col] = lo + frac * (tabs[side, kk + 1, col] - lo)
-                    rad, arm = row[0], row[2]
-                    cosd = row[12]
-                    sind = row[13]
-                    approach = row[4] - (z - row[3] + sg * phi * arm) * cosd
-                    fy_w = 0.0
-                    fz_w = 0.0
-                    nrm = 0.0
-                    if approach > 0.0:
-                        n0 = row[5]
-                        ratio_n = approach / row[6]
-                        nrm = n0 * ratio_n * math.sqrt(ratio_n)
-                        scl = math.sqrt(ratio_n)  # (N/N0)^(1/3) = (q/q0)^(1/2)
-                        sa = row[7] * scl
-                        sb = row[8] * scl
-                        xi_x = (v + psi * yd + rad * (psi * phid - omega) - sg * arm * psid) / v
-                        xi_y = (
-                            (yd - v * psi + phi * zd + rad * phid) * cosd
-                            + sg * (zd + sg * arm * phid - phi * yd) * sind
-                        ) / v
-                        spin = (-sg * (omega - psi * phid) * sind + psid * cosd) / v
-                        gab = g_mod * sa * sb
-                        fxl = -gab * row[9] * xi_x
-                        fyl = -gab * (row[10] * xi_y + math.sqrt(sa * sb) * row[11] * spin)
-                        mun = mu * nrm
-                        fx = 0.0
-                        fy = 0.0
-                        if law == 0:
-                            fl = math.sqrt(fxl * fxl + fyl * fyl)
-                            if fl > 0.0:
-                                uu = fl / mun
-                                if uu < 3.0:
-                                    sat = mun * (uu - uu * uu / 3.0 + uu * uu * uu / 27.0)
-                                else:
-                                    sat = mun
-                                fx = fxl * sat / fl
-                                fy = fyl * sat / fl
-                        else:
-                            xi_yc = xi_y + spin * sa
-                            if abs(xi_yc) <= abs(xi_y):
-                                xi_yc = xi_y
-                            s_c = math.sqrt(xi_x * xi_x + xi_yc * xi_yc)
-                            if s_c > 0.0:
-                                s_abs = math.sqrt(xi_x * xi_x + xi_y * xi_y)
-                                c_jj = 0.0
-                                if s_abs > 0.0:
-                                    c_jj = math.sqrt(
-                                        (row[9] * xi_x / s_abs) ** 2
-                                        + (row[10] * xi_y / s_abs) ** 2
-                                    )
-                                eps = 0.25 * g_mod * math.pi * sa * sb * c_jj * s_c / mun
-                                total = (
-                                    2.0
-                                    * mun
-                                    / math.pi
-                                    * (eps / (1.0 + eps * eps) + math.atan(eps))
-                                )
-                                k_s = 1.0 + 6.3 * (1.0 - math.exp(-sa / sb))
-                                eps_m = (
-                                    8.0 / 3.0 * g_mod * sb * math.sqrt(sa * sb) / mun
-                                    * row[11] * s_c / k_s
-                                )  # fmt: skip
-                                dl = (eps_m * eps_m - 1.0) / (eps_m * eps_m + 1.0)
-                                k_m = abs(eps_m) * (dl**3 / 3.0 - dl * dl / 2.0 + 1.0 / 6.0) - (
-                                    math.sqrt((1.0 - dl * dl) ** 3) / 3.0
-                                )
-                                f_spin = -9.0 / 16.0 * sa * mun * k_m * k_s * spin / s_c
-                                fx = -total * xi_x / s_c
-                                fy = -(total * xi_y / s_c + f_spin)
-                        cosa = cosd * cos_phi - sg * sind * sin_phi  # cos(δ ± φ)
-                        sina = sind * cos_phi + sg * cosd * sin_phi  # sin(δ ± φ)
-                        force_x = fx - fy * psi * cosd
-                        fy_w = fx * psi + fy * cosa - sg * nrm * sina
-                        fz_w = sg * fy * sina + nrm * cosa
-                        tot_y += fy_w
-                        tot_z += fz_w
-                        tot_roll += sg * arm * fz_w + rad * fy_w
-                        tot_yaw += -sg * arm * (force_x + fy_w * psi)
-                        tot_spin += -rad * (force_x + fy_w * psi)
-                    if stage == 6:
-                        diag[i, side, 0] = u
-                        diag[i, side, 1] = approach
-                        diag[i, side, 2] = -sg * fy_w
-                        diag[i, side, 3] = fz_w
-                        diag[i, side, 4] = nrm
-                gyro = i_spin * omega
-                qv[b4] += tot_y
-                qv[b4 + 1] += tot_z
-                qv[b4 + 2] += tot_roll + gyro * psid
-                qv[b4 + 3] += tot_yaw - gyro * phid
-                k[stage, 2 * ndof + i] = tot_spin / i_spin - acc / r0
-            for j in range(ndof):
-                k[stage, j] = xs[ndof + j]
-                k[stage, ndof + j] = qv[j] / mass[j]
-            # ---------------- end of the right-hand side ----------------
-        if evaluating:
-            for i in range(2):
-                for side in range(2):
-                    for c in range(3):
-                        loads[written, i, side, c] = diag[i, side, 2 + c]
-            written += 1
-            continue
-        # error estimate and step control
-        err = 0.0
-        finite = True
-        for j in range(n_state):
-            e_j = 0.0
-            for m in range(7):
-                e_j += ce[m] * k[m, j]
-            scale = atol[j] + rtol * max(abs(x[j]), abs(x_new[j]))
-            ratio_e = h * e_j / scale
-            err += ratio_e * ratio_e
-            if not math.isfinite(x_new[j]):
-                finite = False
-        err = math.sqrt(err / n_state)
-        if not finite or not math.isfinite(err):
-            have_k0 = True  # k[0] still belongs to x
-            h *= 0.1
-            if h < 1e-10:
-                reason = 4
-                break
-            continue
-        fac11 = err**0.17
-        if err > 1.0:
-            h /= min(5.0, fac11 / 0.9)
-            have_k0 = True
+        if age >= jacobian_every:
+            half_car_kernel.jacobian_blocks(
+                t, x, forces, mass, stiffness, damping, tabs, u0, inv_step, par, trk, v0, acc, rails, rail_s0, rail_inv_ds, index,
+                jac, f_t,
+            )
+            nfev += 10
+            age = 0
+        if not integrate_rosw.factor_blocks(jac, 4, h, lu, piv):
+            h *= 0.25
             if h < 1e-10:
                 reason = 5
                 break
             continue
-        # accepted: dense output at the distance grid inside (t, t + h]
+        for stage in range(integrate_rosw.N_STAGES):
+            if stage == 0:
+                integrate_rosw.stage_rhs(f0, f_t, u, 0, h, right)
+            else:
+                dt = integrate_rosw.stage_state(x, u, stage, h, xs)
+                half_car_kernel.rhs(
+                    t + dt, xs, mass, nz_row, nz_col, nz_val, Q0, tabs, u0, inv_step, par, trk, v0,
+                    acc, rails, rail_s0, rail_inv_ds, fs, forces_stage, diag_stage,
+                )  # fmt: skip
+                nfev += 1
+                integrate_rosw.stage_rhs(fs, f_t, u, stage, h, right)
+            integrate_rosw.solve_blocks(jac, 4, lu, piv, index, h, right, u[stage])
+        integrate_rosw.combine(x, u, x_new, err)
+        norm = integrate_rosw.error_norm(err, x, x_new, rtol, atol)
+        if norm <= 1.0:
+            half_car_kernel.rhs(
+                t + h, x_new, mass, nz_row, nz_col, nz_val, Q0, tabs, u0, inv_step, par, trk, v0, acc,
+                rails, rail_s0, rail_inv_ds, f1, forces_new, diag_new,
+            )  # fmt: skip
+            nfev += 1
+            for j in range(n_state):
+                if not math.isfinite(f1[j]):
+                    norm = np.inf
+        if not norm <= 1.0:  # rejected (or not finite): retry smaller, with a fresh Jacobian
+            h *= 0.1 if not math.isfinite(norm) else integrate_rosw.step_factor(norm, 1.0, False)
+            controlled = False
+            if age > 0:
+                age = jacobian_every
+            if h < 1e-10:
+                reason = 4 if not math.isfinite(norm) else 5
+                break
+            continue
         t_new = t + h
         s_new = v0 * t_new + 0.5 * acc * t_new * t_new
-        while written < n_out and written * s_spacing <= s_new * (1.0 + 1e-13):
-            s_k = written * s_spacing
-            if acc == 0.0:
-                t_k = s_k / v0
+        # events at the new state, their onsets located inside the step
+        climb, lifted, over = _flags(diag_new, par)
+        stop_s = np.inf
+        if climb:
+            reason = 1
+            t_on = _onset(0, t, h, x, f0, x_new, f1, tabs, u0, inv_step, par, trk, v0, acc, rails, rail_s0, rail_inv_ds)
+            stop_s = v0 * t_on + 0.5 * acc * t_on * t_on
+        for kind in (2, 1):
+            on = over if kind == 2 else lifted
+            start = nadal_start if kind == 2 else lift_start
+            if not on:
+                start = -1.0
+            elif start < 0.0:
+                t_on = _onset(kind, t, h, x, f0, x_new, f1, tabs, u0, inv_step, par, trk, v0, acc, rails, rail_s0, rail_inv_ds)
+                start = v0 * t_on + 0.5 * acc * t_on * t_on
+            if kind == 2:
+                nadal_start = start
             else:
-                t_k = (-v0 + math.sqrt(max(v0 * v0 + 2.0 * acc * s_k, 0.0))) / acc
-            theta = min(max((t_k - t) / h, 0.0), 1.0)
-            for j in range(n_state):
-                acc_j = 0.0
-                for m in range(7):
-                    acc_j += k[m, j] * (
-                        theta
-                        * (cp[m, 0] + theta * (cp[m, 1] + theta * (cp[m, 2] + theta * cp[m, 3])))
-                    )
-                out[written, j] = x[j] + h * acc_j
+                lift_start = start
+            window = par[9] if kind == 2 else par[10]
+            if on and s_new - start >= window and start + window < stop_s:
+                stop_s = max(start + window, 0.0)
+                reason = 3 if kind == 2 else 2
+        # dense output: rows in (t, t_new], up to the event
+        while written < n_out and written * s_spacing <= min(s_new * (1.0 + 1e-13), stop_s):
+            theta = min(max((_time_at(written * s_spacing, v0, acc) - t) / h, 0.0), 1.0)
+            integrate_rosw.hermite(x, f0, x_new, f1, h, theta, out[written], 0)
             written += 1
+        if reason != 0:
+            t = _time_at(stop_s, v0, acc)
+            steps += 1
+            break
         for j in range(n_state):
             x[j] = x_new[j]
-            k[0, j] = k[6, j]
-        have_k0 = True
+            f0[j] = f1[j]
+        forces[:, :] = forces_new
         t = t_new
         steps += 1
-        # events at the new state
-        stop = 0
-        over = False
-        lifted = False
-        for i in range(2):
-            if diag[i, 0, 0] > climb_l or diag[i, 1, 0] < climb_r:
-                stop = 1
-            if diag[i, 0, 1] <= 0.0 or diag[i, 1, 1] <= 0.0:
-                lifted = True
-            for side in range(2):
-                if diag[i, side, 3] > 0.0 and diag[i, side, 2] > nadal * diag[i, side, 3]:
-                    over = True
-        if over:
-            if nadal_start < 0.0:
-                nadal_start = s_new
-            elif s_new - nadal_start >= nadal_window and stop == 0:
-                stop = 3
-        else:
-            nadal_start = -1.0
-        if lifted:
-            if lift_start < 0.0:
-                lift_start = s_new
-            if s_new - lift_start >= lift_window and stop == 0:
-                stop = 2
-        else:
-            lift_start = -1.0
-        if stop != 0:
-            reason = stop
-            break
-        # PI step control (Hairer, Nørsett & Wanner, §II.4; DOPRI5's beta = 0.04)
-        fac = fac11 / err_old**0.04 / 0.9
-        fac = min(5.0, max(0.1, fac))
-        err_old = max(err, 1e-4)
-        h = min(h / fac, h_max)
+        age += 1
+        h = min(h * integrate_rosw.step_factor(norm, err_old, controlled), h_max)
+        err_old = norm
+        controlled = True
     s_stop = v0 * t + 0.5 * acc * t * t
     return written, reason, t, s_stop, steps, nfev
+
+
+@njit(cache=True, error_model='numpy', fastmath=_FLAGS)
+def _row_loads(
+    states: Array, t_s: Array, mass: Array, nz_row: NDArray[np.int64],
+    nz_col: NDArray[np.int64], nz_val: Array, Q0: Array, tabs: Array, u0: float,
+    inv_step: float, par: Array, trk: Array, v0: float, acc: float, rails: Array,
+    rail_s0: float, rail_inv_ds: float, loads: Array,
+) -> None:  # fmt: skip
+    """loads (n, 2, 2, 3): (Y, Q, N) of every wheel at every row (``tabs`` of the model)."""
+    f = np.empty(states.shape[1])
+    forces = np.zeros((2, 5))
+    diag = np.zeros((2, 2, 5))
+    for k in range(states.shape[0]):
+        half_car_kernel.rhs(
+            t_s[k], states[k], mass, nz_row, nz_col, nz_val, Q0, tabs, u0, inv_step, par, trk,
+            v0, acc, rails, rail_s0, rail_inv_ds, f, forces, diag,
+        )  # fmt: skip
+        for i in range(2):
+            for side in range(2):
+                for c in range(3):
+                    loads[k, i, side, c] = diag[i, side, 2 + c]
 
 
 def _kernel_arguments(
@@ -473,6 +340,10 @@ def _kernel_arguments(
     return par, trk, rails, s0
 
 
+_WHEELSET_INDEX = half_car_kernel.wheelset_index()
+_WHEELSET_INDEX.flags.writeable = False
+
+
 def simulate_fast(
     model: HalfCarModel,
     track: RailTrack,
@@ -509,31 +380,30 @@ def simulate_fast(
     c = model.contact
     n_out = math.floor(distance_m / spacing_m + 1e-9) + 1
     out = np.zeros((n_out, N_STATE))
-    loads = np.zeros((n_out, 2, 2, 3))
     stacked = np.hstack([model.stiffness, model.damping])
     nz_row, nz_col = np.nonzero(stacked)
-    arguments = (
-        x, model.mass, nz_row.astype(np.int64), nz_col.astype(np.int64),
+    suspension = (
+        model.mass, nz_row.astype(np.int64), nz_col.astype(np.int64),
         stacked[nz_row, nz_col].copy(), model.static_load,
-        np.stack([c.left, c.right]), c.u0_m, 1.0 / c.step_m, par, trk, float(speed_m_s),
-        float(accel_m_s2), duration, float(spacing_m), out, float(rtol), atol_vector,
-        float(max_step_s), int(max_steps), _A, _C, _E, _P, rails, rail_s0,
-        1.0 / track_spacing_m, loads,
     )  # fmt: skip
-    written, reason, t_stop, s_stop, steps, nfev = _integrate(*arguments, 0)
+    tables = np.stack([c.left, c.right])
+    contact = (c.u0_m, 1.0 / c.step_m, par, trk, float(speed_m_s), float(accel_m_s2))
+    rail_args = (rails, rail_s0, 1.0 / track_spacing_m)
+    written, reason, t_stop, s_stop, steps, nfev = _integrate(
+        x, *suspension, model.stiffness, model.damping, tables, *contact, duration,
+        float(spacing_m), out, float(rtol), atol_vector, float(max_step_s), int(max_steps),
+        *rail_args, _WHEELSET_INDEX, JACOBIAN_EVERY,
+    )  # fmt: skip
     states = out[:written]
-    good = int(np.argmin(np.all(np.isfinite(states), axis=1))) if written else 0
-    if written and not np.all(np.isfinite(states)):
-        states = states[:good]
-    if states.shape[0]:
-        _integrate(*arguments, states.shape[0])  # wheel loads at the rows
-    loads = loads[: states.shape[0]]
     s_m = np.arange(states.shape[0], dtype=np.float64) * spacing_m
     if accel_m_s2 == 0.0:
         t_s = np.asarray(s_m / speed_m_s, dtype=np.float64)
     else:
         root = np.sqrt(speed_m_s**2 + 2 * accel_m_s2 * s_m)
         t_s = np.asarray((root - speed_m_s) / accel_m_s2, dtype=np.float64)
+    loads = np.zeros((states.shape[0], 2, 2, 3))
+    if states.shape[0]:
+        _row_loads(states, t_s, *suspension, tables, *contact, *rail_args, loads)
     name = STOP_REASONS[reason]
     messages = {
         'completed': 'reached the end of the run',
