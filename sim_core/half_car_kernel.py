@@ -89,7 +89,7 @@ def wheelset_forces(
     trk: Array, v0: float, acc: float, rails: Array, rail_s0: float, rail_inv_ds: float,
     out: Array, diag: Array,
 ) -> None:  # fmt: skip
-    """Contact of wheelset i at (ts, xs): out = (Q_y, Q_z, Q_roll, Q_yaw, dβ/dt), diag[i] set.
+    """Contact of wheelset i at (ts, xs): out[i] = (Q_y, Q_z, Q_roll, Q_yaw, dβ/dt), diag[i] set.
 
     Q_roll and Q_yaw include the gyroscopic moments; dβ/dt includes -V̇/r0.
     """
@@ -198,38 +198,38 @@ def wheelset_forces(
         diag[i, side, 3] = fz_w
         diag[i, side, 4] = nrm
     gyro = i_spin * omega
-    out[0] = tot_y
-    out[1] = tot_z
-    out[2] = tot_roll + gyro * psid
-    out[3] = tot_yaw - gyro * phid
-    out[4] = tot_spin / i_spin - acc / r0
+    out[i, 0] = tot_y
+    out[i, 1] = tot_z
+    out[i, 2] = tot_roll + gyro * psid
+    out[i, 3] = tot_yaw - gyro * phid
+    out[i, 4] = tot_spin / i_spin - acc / r0
 
 
 @njit(cache=True, error_model='numpy', fastmath=_FLAGS, inline='always')
 def rhs(
-    ts: float, xs: Array, mass: Array, nz_row: NDArray[np.int64], nz_col: NDArray[np.int64],
+    ts: float, xs: Array, mass: Array, nz_ptr: NDArray[np.int64], nz_col: NDArray[np.int64],
     nz_val: Array, Q0: Array, tabs: Array, u0: float, inv_step: float, par: Array, trk: Array,
     v0: float, acc: float, rails: Array, rail_s0: float, rail_inv_ds: float, out: Array,
     forces: Array, diag: Array,
 ) -> None:  # fmt: skip
     """out = dx/dt at (ts, xs); forces (2, 5) and diag receive each wheelset's contact."""
     ndof = 14
-    qv = out[ndof : 2 * ndof]  # the generalised forces, divided by the masses at the end
-    for r in range(ndof):
-        qv[r] = Q0[r]
-    for e in range(nz_val.shape[0]):  # Q -= [K C] [q; q̇], non-zeros only
-        qv[nz_row[e]] -= nz_val[e] * xs[nz_col[e]]
+    for r in range(ndof):  # Q = Q0 - [K C] [q; q̇] by rows (CSR: row r holds nz_ptr[r]:nz_ptr[r+1])
+        acc_r = Q0[r]
+        for e in range(nz_ptr[r], nz_ptr[r + 1]):
+            acc_r -= nz_val[e] * xs[nz_col[e]]
+        out[ndof + r] = acc_r
     for i in range(2):
         wheelset_forces(
             i, ts, xs, tabs, u0, inv_step, par, trk, v0, acc, rails, rail_s0, rail_inv_ds,
-            forces[i], diag,
+            forces, diag,
         )  # fmt: skip
         for r in range(4):
-            qv[4 * i + r] += forces[i, r]
+            out[ndof + 4 * i + r] += forces[i, r]
         out[2 * ndof + i] = forces[i, 4]
     for j in range(ndof):
         out[j] = xs[ndof + j]
-        qv[j] /= mass[j]
+        out[ndof + j] /= mass[j]
 
 
 @njit(cache=True, error_model='numpy', fastmath=_FLAGS)
@@ -246,7 +246,7 @@ def jacobian_blocks(
     within the block are exact (-K/m, -C/m); those coupling to the frame are left out (W-method).
     """
     probe = xs.copy()
-    moved = np.empty(5)
+    moved = np.empty((2, 5))
     scratch = np.empty((2, 2, 5))
     for j in range(f_t.shape[0]):
         f_t[j] = 0.0
@@ -276,9 +276,9 @@ def jacobian_blocks(
             if c < 9:
                 probe[j] = xs[j]
                 for r in range(4):
-                    jac[i, 4 + r, c] += (moved[r] - forces[i, r]) / delta / mass[4 * i + r]
-                jac[i, 8, c] = (moved[4] - forces[i, 4]) / delta
+                    jac[i, 4 + r, c] += (moved[i, r] - forces[i, r]) / delta / mass[4 * i + r]
+                jac[i, 8, c] = (moved[i, 4] - forces[i, 4]) / delta
             else:
                 for r in range(4):
-                    f_t[index[i, 4 + r]] = (moved[r] - forces[i, r]) / delta / mass[4 * i + r]
-                f_t[index[i, 8]] = (moved[4] - forces[i, 4]) / delta
+                    f_t[index[i, 4 + r]] = (moved[i, r] - forces[i, r]) / delta / mass[4 * i + r]
+                f_t[index[i, 8]] = (moved[i, 4] - forces[i, 4]) / delta
