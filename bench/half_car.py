@@ -1,21 +1,25 @@
 """Benchmark: the seed-002 half car at 30 m/s on a sinusoidal centreline, compiled vs reference.
 
-The compiled Dormand–Prince run (:func:`sim_core.half_car_fast.simulate_fast`) covers
-``--distance-m`` (best of ``--repeat`` runs, after a warm-up that compiles the kernel or loads it
-from numba's cache, reported separately as ``warm_up_s``); the solve_ivp reference
-(:func:`sim_core.half_car.simulate_reference`) runs the first ``--reference-distance-m`` of the
-same case with the same tolerances (rtol 1e-6, atol 1e-9 on positions and 1e-6 on rates:
-:func:`sim_core.half_car.state_atol`, the default of both). Figures: ``sim_s_per_wall_s`` (simulated seconds per wall
-second of the compiled run; the issue asks for >= 100, goal 500), ``ratio_to_reference`` (its
-speed over the reference's, per simulated second), ``max_lateral_difference_m`` between the two
-on the reference stretch, and the step statistics; ``sim_s_per_cpu_s`` uses the process CPU
-time instead (the kernel is single-threaded), which is the fairer figure on a shared machine.
+The compiled run (:func:`sim_core.half_car_fast.simulate_fast`, ``--method``, at its default
+tolerances unless ``--rtol`` / ``--atol`` / ``--atol-rate`` are given) covers ``--distance-m``
+(best of ``--repeat`` runs, after a warm-up that compiles the loop or loads it from numba's
+cache, reported separately as ``warm_up_s``); the solve_ivp reference
+(:func:`sim_core.half_car.simulate_reference`, rtol 1e-6, atol 1e-9 on positions and 1e-6 on
+rates: :func:`sim_core.half_car.state_atol`) runs the first ``--reference-distance-m`` (300 m:
+10 s, the issue's stretch). Figures: ``sim_s_per_wall_s`` (simulated seconds per wall second of
+the compiled run; issue 17 asks for >= 1000), ``ratio_to_reference`` (its speed over the
+reference's, per simulated second), ``max_lateral_difference_m`` between the two on the
+reference stretch (wheelset lateral displacements; <= 1e-6 asked), and the step statistics;
+``sim_s_per_cpu_s`` uses the process CPU time instead (the loop is single-threaded), the fairer
+figure on a shared machine, and ``load_average_1min`` says how shared it was.
 """
 
 import argparse
 import json
+import os
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -28,7 +32,8 @@ from sim_core.half_car import (
     state_atol,
     static_equilibrium,
 )
-from sim_core.half_car_fast import _integrate, simulate_fast, warm_up
+from sim_core import half_car_loops
+from sim_core.half_car_fast import METHODS, simulate_fast, warm_up
 from sim_core.track import SinusoidalTrack
 
 _TABLE = Path(__file__).resolve().parents[2] / 'shared' / 'data' / 'dtu-rsgeo' / 'RSGEO_1o40.dat'
@@ -40,10 +45,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--table', type=Path, default=_TABLE, help='DTU RSGEO contact table')
     parser.add_argument('--speed-m-s', type=float, default=30.0)
     parser.add_argument('--distance-m', type=float, default=600.0)
-    parser.add_argument('--reference-distance-m', type=float, default=30.0)
-    parser.add_argument('--rtol', type=float, default=1e-6)
-    parser.add_argument('--atol', type=float, default=1e-9, help='positions [m, rad]')
-    parser.add_argument('--atol-rate', type=float, default=1e-6, help='rates [m/s, rad/s]')
+    parser.add_argument('--reference-distance-m', type=float, default=300.0)
+    parser.add_argument('--method', choices=METHODS, default=METHODS[0])
+    parser.add_argument('--rtol', type=float, help='compiled run (default: its own)')
+    parser.add_argument('--atol', type=float, help='compiled run, positions [m, rad]')
+    parser.add_argument('--atol-rate', type=float, help='compiled run, rates [m/s, rad/s]')
     parser.add_argument('--repeat', type=int, default=3)
     parser.add_argument('--json', action='store_true')
     args = parser.parse_args(argv)
@@ -52,11 +58,15 @@ def main(argv: list[str] | None = None) -> int:
     track = SinusoidalTrack(
         alignment_wavelength_m=20.0, alignment_amplitude_m=0.002, run_in_m=20.0
     )
-    hits_before = sum(_integrate.stats.cache_hits.values())
-    warm_up_s = warm_up(model, x0)
-    from_cache = sum(_integrate.stats.cache_hits.values()) > hits_before
-    atol = state_atol(args.atol, args.atol_rate)
-    kwargs = {'speed_m_s': args.speed_m_s, 'x0': x0, 'rtol': args.rtol, 'atol': atol}
+    loop = getattr(half_car_loops, f'integrate_{"rosw" if args.method == METHODS[0] else "dopri5"}_run')
+    hits_before = sum(loop.stats.cache_hits.values())
+    warm_up_s = warm_up(model, x0, args.method)
+    from_cache = sum(loop.stats.cache_hits.values()) > hits_before
+    kwargs: dict[str, Any] = {'speed_m_s': args.speed_m_s, 'x0': x0, 'method': args.method}
+    if args.rtol is not None:
+        kwargs['rtol'] = args.rtol
+    if args.atol is not None or args.atol_rate is not None:
+        kwargs['atol'] = state_atol(args.atol or 1e-9, args.atol_rate or 1e-6)
     walls, cpus = [], []
     for _ in range(max(args.repeat, 1)):
         start, start_cpu = time.perf_counter(), time.process_time()
@@ -67,11 +77,9 @@ def main(argv: list[str] | None = None) -> int:
     simulated = run.stop_t_s
     start = time.perf_counter()
     reference = simulate_reference(
-        model,
-        track,
-        distance_m=args.reference_distance_m,
-        **kwargs,
-    )
+        model, track, speed_m_s=args.speed_m_s, distance_m=args.reference_distance_m, x0=x0,
+        rtol=1e-6, atol=state_atol(1e-9, 1e-6),
+    )  # fmt: skip
     reference_wall = time.perf_counter() - start
     short = simulate_fast(model, track, distance_m=args.reference_distance_m, **kwargs)
     difference = float(np.max(np.abs(short.states[:, [0, 4]] - reference.states[:, [0, 4]])))
@@ -90,10 +98,13 @@ def main(argv: list[str] | None = None) -> int:
         'warm_up_s': warm_up_s,
         'warm_up_from_cache': from_cache,
         'stop_reason': run.stop_reason,
+        'method': args.method,
+        'reference_simulated_s': reference.stop_t_s,
+        'load_average_1min': os.getloadavg()[0],
     }
     print(
         f'half car at {args.speed_m_s:g} m/s, {args.distance_m:g} m ({simulated:.1f} s simulated), '
-        f'rtol {args.rtol:g}, atol {args.atol:g} (positions) / {args.atol_rate:g} (rates)'
+        f'{args.method}, tolerances {"default" if args.rtol is None else args.rtol}'
     )
     print(
         f'compiled: {fast_wall:.3f} s wall = {figures["sim_s_per_wall_s"]:.0f}x real time; '
@@ -106,6 +117,7 @@ def main(argv: list[str] | None = None) -> int:
         f'{figures["ratio_to_reference"]:.0f}; max lateral difference {difference:.2e} m'
     )
     print(f'warm-up (compile or cache load): {warm_up_s:.2f} s, from cache: {from_cache}')
+    print(f'load average (1 min): {figures["load_average_1min"]:.2f}')
     if args.json:
         print(json.dumps(figures))
     return 0

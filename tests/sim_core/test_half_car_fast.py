@@ -85,6 +85,24 @@ def test_fast_agrees_with_reference_on_s1002_60e1_geometry() -> None:
     _agree(model, static_equilibrium(model, 30.0), track, 6.0)
 
 
+def test_default_run_stays_within_a_micrometre_of_the_reference() -> None:
+    # the benchmark case (bench/half_car.py): the W-method at its default tolerances against
+    # solve_ivp at rtol 1e-6, atol 1e-9 / 1e-6, over 60 m (the bench checks 300 m)
+    model = HalfCarModel.build(HalfCarParams(), contact_from_rsgeo(load_rsgeo_table(TABLE)))
+    x0 = static_equilibrium(model, 30.0)
+    track = SinusoidalTrack(alignment_wavelength_m=20.0, alignment_amplitude_m=0.002, run_in_m=20)
+    kwargs = {'speed_m_s': 30.0, 'distance_m': 60.0, 'x0': x0}
+    fast = simulate_fast(model, track, **kwargs)  # type: ignore[arg-type]
+    reference = simulate_reference(model, track, **kwargs, atol=1e-9)  # type: ignore[arg-type]
+    assert np.max(np.abs(reference.states[:, [0, 4]])) > 3e-3  # flange-root contact jumps
+    difference = np.abs(fast.states[:, [0, 4]] - reference.states[:, [0, 4]])
+    assert np.max(difference) < 1e-6
+    # three times fewer steps than an explicit method held by the stiff contact modes
+    explicit = simulate_fast(model, track, method='dormand_prince', **kwargs)  # type: ignore[arg-type]
+    assert fast.steps < explicit.steps / 2.5
+    np.testing.assert_allclose(explicit.states[:, [0, 4]], reference.states[:, [0, 4]], atol=1e-6)
+
+
 def test_gauge_narrowing_beyond_the_flange_stops_with_flange_climb(
     model: HalfCarModel, x0: np.ndarray
 ) -> None:
@@ -94,6 +112,10 @@ def test_gauge_narrowing_beyond_the_flange_stops_with_flange_climb(
     run = simulate_fast(model, track, speed_m_s=30.0, distance_m=20.0, x0=x0)
     assert run.stop_reason == 'flange_climb'
     assert 0.0 < run.stop_s_m < 8.0  # within the first narrowing
+    # located inside the step: where the reference's root finder puts it
+    reference = simulate_reference(model, track, speed_m_s=30.0, distance_m=8.0, x0=x0)
+    assert reference.stop_reason == 'flange_climb'
+    assert run.stop_s_m == pytest.approx(reference.stop_s_m, abs=1e-3)
     assert run.stop_t_s == pytest.approx(run.stop_s_m / 30.0)
     assert 's = ' in run.message
     assert 't = ' in run.message
