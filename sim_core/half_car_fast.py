@@ -1,42 +1,56 @@
-"""Compiled half-car run: :mod:`sim_core.half_car` integrated by Rosenbrock–W or Dormand–Prince.
+"""Compiled half-car run: the right-hand side of :mod:`sim_core.half_car` inside a Dormand–Prince loop.
 
-``simulate_fast`` runs the equations of :func:`sim_core.half_car.reference_rhs` (compiled in
-:mod:`sim_core.half_car_kernel`) in one of two compiled loops (:mod:`sim_core.half_car_loops`):
+``method='dormand_prince'`` (the default) is this module's kernel; ``method='rosenbrock_w'``
+runs the linearly implicit ROS34PW2 of :mod:`sim_core.half_car_loops` instead, whose step is
+not held by the stiff contact modes (measurements and the reasons for the default below).
 
-* ``'rosenbrock_w'`` (default): ROS34PW2 (:mod:`sim_core.integrate_rosw`), linearly implicit in
-  the wheelsets' own states. Every stiff mode of the half car lives in a wheelset's contact:
-  at 30 m/s the spin creep (λ ≈ -1930 1/s), the undamped Hertz vertical mode (≈ ±1670i, 266 Hz),
-  the Hertz roll mode (-80 ± 1510i) and the creep-damped lateral and yaw motion (≈ -720);
-  every other eigenvalue is below 85 1/s. W is therefore block-diagonal, one 9 × 9 block per
-  wheelset (y, z, φ, ψ, rates, β: contact by forward differences, own suspension terms exact),
-  refreshed every :data:`JACOBIAN_EVERY` steps; the method keeps order 3 with such a W. The
-  step is then set by accuracy instead of by explicit stability.
-* ``'dormand_prince'``: the explicit DOPRI5 (:mod:`sim_core.integrate_dopri5`), whose step the
-  stiff modes hold at ≈ 1 ms whatever the tolerance.
+One module-level ``@njit(cache=True)`` function, :func:`_integrate`, holds both the adaptive
+Dormand–Prince 5(4) integrator (FSAL, error per step e = h Σ (b_j - b*_j) k_j in the RMS norm
+scaled by atol + rtol max(|x|, |x_new|), PI step control as in Hairer's DOPRI5) and the
+right-hand side, written out inside the stage loop: numba's on-disk cache only works with both in
+one function, and compiling the loop, not just the right-hand side, is what makes the run several
+hundred times faster than real time. The explicit step is bounded by stability near 1 ms (the
+undamped Hertz vertical mode of the wheelsets, |λ| ≈ 1670 1/s at ≈ 266 Hz, and the spin-creep
+decay, ≈ 1930 1/s at 30 m/s); with a 1e-9 tolerance on the rates as well it falls to ≈ 0.6 ms,
+because the tiny vertical vibration is then resolved (:func:`~sim_core.half_car.state_atol`).
+Compiled with numba's ``error_model='numpy'`` (no division checks) and fast-math without the
+no-NaN/no-Inf assumptions, so the finiteness checks stay.
 
-Measured (``bench/half_car.py``; seed-002 case, 2 mm alignment at 20 m, 30 m/s, DTU's RSGEO
-table): the step of the W-method is bounded by accuracy at the contact-point jumps of the
-table (the wheels cross them four times per period), not by stiffness: at the default
-tolerances it takes ≈ 0.85 ms steps and agrees with a 1e-11 solution to 7e-8 m, at five times
-them ≈ 2.5 ms and 5e-7 m; on a track that keeps the contact on the tread the same tolerances
-give 3.5 ms steps. Both loops share the right-hand side, the event location and the output.
-Not chosen, by measurement: a cubic-spline (smooth) table interpolation (fewer kinks, but the
-steps hardly grew: the limit is the table's genuine contact jumps, and the model moved by
-4e-8 m), and a quasi-static wheelset (the creep-damped lateral mode at 720 1/s carries the
-motion; eliminating it errs by far more than 1e-6 m).
+Output is the continuous extension of the method (Hairer, Nørsett & Wanner, Solving ODEs I, §II.6;
+the 4th-order interpolant also used by scipy's RK45), sampled at a fixed distance spacing. After
+every accepted step the contact values computed at the new state (the FSAL stage) are checked:
+flange climb (a wheel beyond its table's climb limit), wheel lift (zero normal approach over
+``wheel_lift_window_m``; 0 stops at the first unloaded step) and derailment (the quotient Y/Q of
+a wheel above Nadal's limit over ``nadal_window_m``). A run that meets one, or
+whose step fails to give a finite state, stops cleanly with the reason, s and t; rows after it are
+never returned, so no non-finite state leaves this module.
 
-Output rows at a fixed distance spacing come from each method's own interpolant (cubic Hermite
-for the W-method, the order-4 continuous extension for DOPRI5); events (flange climb, wheel
-lift, Nadal derailment) are located inside the step (:mod:`sim_core.half_car_loops`). A run
-that meets one, or whose step fails to give a finite state, stops cleanly with the reason, s
-and t; rows after it are never returned, so no non-finite state leaves this module. The wheel
-loads of the rows are evaluated with the same compiled right-hand side.
+The equations are those of :func:`sim_core.half_car.reference_rhs` (see its module docstring).
+
+Method choice, by measurement (``bench/half_car.py``, seed-002 case: 2 mm alignment at 20 m,
+30 m/s, DTU's RSGEO table; 20 s; errors against a run at rtol 1e-11 over 10 s). Every stiff mode
+lives in a wheelset's contact (at 30 m/s: spin creep λ ≈ -1930 1/s, undamped Hertz vertical
+≈ ±1670i, Hertz roll ≈ -80 ± 1510i, creep-damped lateral and yaw ≈ -720; all others below
+85 1/s), so the Rosenbrock–W method takes W block-diagonal, one block per wheelset
+(:mod:`sim_core.integrate_rosw`, :mod:`sim_core.half_car_kernel`). It is then limited by
+accuracy, not stability, but on this case by the contact-point jumps of the table the wheels
+cross four times per period (DOPRI5 here: 20 338 steps at any tolerance, 7e-8 m; ROS34PW2:
+17 000 steps and 6e-8 m at the same tolerances, 8 400 steps and 5e-7 m at five times them).
+Its step costs ≈ 2× a DOPRI5 step (four right-hand sides, Jacobian blocks every
+``JACOBIAN_EVERY`` steps, small LU solves), so at the default tolerances DOPRI5 is faster and
+stays the default: ROS34PW2 gains ≈ 1.2× at 5e-7 m on this case, ≈ 1.3× at equal tolerances
+on a track that keeps the contact on the tread (0.5 mm alignment: 3.5 ms steps), and grows a
+rounding-seeded instability faster at loose tolerances (tests/vmv/test_half_car_run.py).
+Neither reaches issue 17's 1000× with a 1e-6 m trajectory. Not chosen: a smoothed (spline)
+table (the steps hardly grew: the table's jumps are genuine, and the model moved by 4e-8 m),
+and a quasi-static wheelset (the creep-damped lateral mode carries the motion).
 """
 
 import math
 import time
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
 from sim_core import half_car_kernel, half_car_loops
@@ -55,26 +69,400 @@ from sim_core.half_car import (
 from sim_core.track import SinusoidalTrack
 from sim_core.validate import positive
 
-__all__ = ['DEFAULT_RTOL', 'JACOBIAN_EVERY', 'METHODS', 'simulate_fast', 'warm_up']
+__all__ = ['JACOBIAN_EVERY', 'METHODS', 'simulate_fast', 'warm_up']
 
-Array = NDArray[np.float64]
-
-#: Default relative tolerance of :func:`simulate_fast`; atol defaults to 1e-3 of it on positions
-#: [m, rad] and to it on rates (5e-9 m, 5e-6 m/s): 5e-7 m from a converged solution on the
-#: benchmark case with the W-method (module docstring).
-DEFAULT_RTOL = 5e-6
-#: Integrators of :func:`simulate_fast`.
-METHODS = ('rosenbrock_w', 'dormand_prince')
-#: Steps between refreshes of the wheelsets' Jacobian blocks (and after every rejected step).
+#: Integrators of :func:`simulate_fast` (the first is the default).
+METHODS = ('dormand_prince', 'rosenbrock_w')
+#: Steps between refreshes of the wheelsets' Jacobian blocks of ``rosenbrock_w`` (and after a
+#: rejected step).
 JACOBIAN_EVERY = 8
 _WHEELSET_INDEX = half_car_kernel.wheelset_index()
 _WHEELSET_INDEX.flags.writeable = False
+
+Array = NDArray[np.float64]
+
+# Dormand & Prince (1980) RK5(4)7FM: nodes C, matrix A, weights B (5th order) and E = B - B*.
+_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
+_A = np.array(
+    [
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [1 / 5, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [3 / 40, 9 / 40, 0.0, 0.0, 0.0, 0.0],
+        [44 / 45, -56 / 15, 32 / 9, 0.0, 0.0, 0.0],
+        [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0.0, 0.0],
+        [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656, 0.0],
+        [35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84],
+    ]
+)
+_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
+# Continuous extension: x(t + θh) = x + h Σ_j k_j (P_j1 θ + P_j2 θ² + P_j3 θ³ + P_j4 θ⁴).
+_P = np.array(
+    [
+        [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
+        [0.0, 0.0, 0.0, 0.0],
+        [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
+        [0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
+        [
+            0.0,
+            127303824393 / 49829197408,
+            -318862633887 / 49829197408,
+            701980252875 / 199316789632,
+        ],
+        [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
+        [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
+    ]
+)
+for _table in (_C, _A, _E, _P):
+    _table.flags.writeable = False
+
+
+# fast-math without 'nnan'/'ninf', so that the finiteness checks survive optimisation
+@njit(cache=True, error_model='numpy', fastmath={'nsz', 'arcp', 'contract', 'afn', 'reassoc'})
+def _integrate(
+    x0: Array, mass: Array, nz_row: NDArray[np.int64], nz_col: NDArray[np.int64],
+    nz_val: Array, Q0: Array, tabs: Array, u0: float, inv_step: float,
+    par: Array, trk: Array, v0: float, acc: float, t_end: float, s_spacing: float, out: Array,
+    rtol: float, atol: Array, h_max: float, max_steps: int, ca: Array, cc: Array, ce: Array,
+    cp: Array, rails: Array, rail_s0: float, rail_inv_ds: float, loads: Array, eval_rows: int,
+) -> tuple[int, int, float, float, int, int]:  # fmt: skip
+    """Integrate from x0 over [0, t_end]; rows of ``out`` at s = k s_spacing; see the module doc.
+
+    With ``eval_rows`` > 0 nothing is integrated: the right-hand side is evaluated at the first
+    ``eval_rows`` rows of ``out`` (states at s = k s_spacing) and ``loads`` (n_out, 2, 2, 3)
+    receives (Y, Q, N) of every wheel there (those of :func:`sim_core.half_car.wheel_loads`); the
+    same function does both so that the right-hand side exists once and numba's cache works.
+
+    par = [r0, I_spin, G, μ, law, wheelbase, climb_left, climb_right, nadal_limit, nadal_window,
+    lift_window]
+    trk = [A_align, λ_align, φ_align, A_gauge, λ_gauge, φ_gauge, run_in, tabulated]; with
+    tabulated = 1 the rails (n, 2) = (y_left, y_right) at s = rail_s0 + k / rail_inv_ds are
+    interpolated linearly instead of the sinusoid.
+    Returns (rows written, reason index, t_stop, s_stop, steps, evaluations).
+    """
+    n_state = 30
+    ndof = 14
+    n_tab = tabs.shape[1]
+    r0, i_spin, g_mod, mu = par[0], par[1], par[2], par[3]
+    law = int(par[4])
+    wheelbase, climb_l, climb_r, nadal, nadal_window = par[5], par[6], par[7], par[8], par[9]
+    lift_window = par[10]
+    amp_a, lam_a, ph_a, amp_g, lam_g, ph_g, run_in = (
+        trk[0], trk[1], trk[2], trk[3], trk[4], trk[5], trk[6],
+    )  # fmt: skip
+    two_pi = 2.0 * math.pi
+    tabulated = trk[7] != 0.0
+    n_rail = rails.shape[0]
+    k = np.zeros((7, n_state))
+    x = x0.copy()
+    xs = np.zeros(n_state)
+    x_new = np.zeros(n_state)
+    qv = np.zeros(ndof)
+    diag = np.zeros((2, 2, 5))  # per wheelset and wheel: u, approach, Y, Q, N at the FSAL stage
+    row = np.zeros(14)
+    n_out = out.shape[0]
+    written = 0
+    t = 0.0
+    h = min(1e-4, h_max)
+    steps = 0
+    nfev = 0
+    have_k0 = False
+    reason = 0
+    nadal_start = -1.0
+    lift_start = -1.0
+    err_old = 1e-4
+    # first output row: the initial state
+    if n_out > 0 and eval_rows == 0:
+        for j in range(n_state):
+            out[0, j] = x[j]
+        written = 1
+    evaluating = eval_rows > 0
+    while (evaluating and written < eval_rows) or (not evaluating and t < t_end * (1 - 1e-14)):
+        if evaluating:  # the state of row `written`, at its instant, with a zero step
+            s_k = written * s_spacing
+            if acc == 0.0:
+                t = s_k / v0
+            else:
+                t = (-v0 + math.sqrt(max(v0 * v0 + 2.0 * acc * s_k, 0.0))) / acc
+            for j in range(n_state):
+                x[j] = out[written, j]
+            h = 0.0
+        elif steps >= max_steps:
+            reason = 5
+            break
+        elif t + h > t_end:
+            h = t_end - t
+        for stage in range(7):
+            if (stage == 0 and have_k0) or (evaluating and stage < 6):
+                continue
+            ts = t + cc[stage] * h
+            for j in range(n_state):
+                acc_j = x[j]
+                for m in range(stage):
+                    acc_j += h * ca[stage, m] * k[m, j]
+                xs[j] = acc_j
+            if stage == 6:
+                for j in range(n_state):
+                    x_new[j] = xs[j]
+            # ---------------- right-hand side at (ts, xs) -> k[stage] ----------------
+            nfev += 1
+            s_lead = v0 * ts + 0.5 * acc * ts * ts
+            v = v0 + acc * ts
+            for r in range(ndof):
+                qv[r] = Q0[r]
+            for e in range(nz_val.shape[0]):  # Q -= [K C] [q; q̇], non-zeros only
+                qv[nz_row[e]] -= nz_val[e] * xs[nz_col[e]]
+            for i in range(2):
+                s_i = s_lead - i * wheelbase
+                if tabulated:  # rails sampled on a uniform s grid
+                    pos_s = (s_i - rail_s0) * rail_inv_ds
+                    kr = math.floor(pos_s)
+                    if kr < 0:
+                        kr = 0
+                    elif kr > n_rail - 2:
+                        kr = n_rail - 2
+                    fr = min(max(pos_s - kr, 0.0), 1.0)
+                    y_left = rails[kr, 0] + fr * (rails[kr + 1, 0] - rails[kr, 0])
+                    y_right = rails[kr, 1] + fr * (rails[kr + 1, 1] - rails[kr, 1])
+                else:  # sinusoidal track with its run-in window (sim_core.track)
+                    w = 1.0
+                    if run_in > 0.0 and s_i < run_in:
+                        ratio = max(s_i / run_in, 0.0)
+                        w = 0.5 * (1.0 - math.cos(math.pi * ratio))
+                    align = 0.0
+                    if amp_a != 0.0:
+                        align = w * amp_a * math.sin(two_pi * s_i / lam_a + ph_a)
+                    gauge = 0.0
+                    if amp_g != 0.0:
+                        gauge = w * amp_g * math.sin(two_pi * s_i / lam_g + ph_g)
+                    y_left = align + 0.5 * gauge
+                    y_right = align - 0.5 * gauge
+                b4 = 4 * i
+                y, z, phi, psi = xs[b4], xs[b4 + 1], xs[b4 + 2], xs[b4 + 3]
+                yd, zd = xs[ndof + b4], xs[ndof + b4 + 1]
+                phid, psid = xs[ndof + b4 + 2], xs[ndof + b4 + 3]
+                omega = v / r0 + xs[2 * ndof + i]
+                # roll angles stay below 0.1 rad: Taylor to φ⁵ / φ⁶ is exact to 2e-11 there
+                p2 = phi * phi
+                cos_phi = 1.0 - p2 * (0.5 - p2 * (1.0 / 24.0 - p2 / 720.0))
+                sin_phi = phi * (1.0 - p2 * (1.0 / 6.0 - p2 / 120.0))
+                tot_y = 0.0
+                tot_z = 0.0
+                tot_roll = 0.0
+                tot_yaw = 0.0
+                tot_spin = 0.0
+                for side in range(2):
+                    if side == 0:
+                        sg = 1.0
+                        u = y - y_left
+                    else:
+                        sg = -1.0
+                        u = y - y_right
+                    pos = (u - u0) * inv_step
+                    kk = math.floor(pos)
+                    if kk < 0:
+                        kk = 0
+                    elif kk > n_tab - 2:
+                        kk = n_tab - 2
+                    frac = min(max(pos - kk, 0.0), 1.0)
+                    for col in range(14):
+                        lo = tabs[side, kk, col]
+                        row[col] = lo + frac * (tabs[side, kk + 1, col] - lo)
+                    rad, arm = row[0], row[2]
+                    cosd = row[12]
+                    sind = row[13]
+                    approach = row[4] - (z - row[3] + sg * phi * arm) * cosd
+                    fy_w = 0.0
+                    fz_w = 0.0
+                    nrm = 0.0
+                    if approach > 0.0:
+                        n0 = row[5]
+                        ratio_n = approach / row[6]
+                        nrm = n0 * ratio_n * math.sqrt(ratio_n)
+                        scl = math.sqrt(ratio_n)  # (N/N0)^(1/3) = (q/q0)^(1/2)
+                        sa = row[7] * scl
+                        sb = row[8] * scl
+                        xi_x = (v + psi * yd + rad * (psi * phid - omega) - sg * arm * psid) / v
+                        xi_y = (
+                            (yd - v * psi + phi * zd + rad * phid) * cosd
+                            + sg * (zd + sg * arm * phid - phi * yd) * sind
+                        ) / v
+                        spin = (-sg * (omega - psi * phid) * sind + psid * cosd) / v
+                        gab = g_mod * sa * sb
+                        fxl = -gab * row[9] * xi_x
+                        fyl = -gab * (row[10] * xi_y + math.sqrt(sa * sb) * row[11] * spin)
+                        mun = mu * nrm
+                        fx = 0.0
+                        fy = 0.0
+                        if law == 0:
+                            fl = math.sqrt(fxl * fxl + fyl * fyl)
+                            if fl > 0.0:
+                                uu = fl / mun
+                                if uu < 3.0:
+                                    sat = mun * (uu - uu * uu / 3.0 + uu * uu * uu / 27.0)
+                                else:
+                                    sat = mun
+                                fx = fxl * sat / fl
+                                fy = fyl * sat / fl
+                        else:
+                            xi_yc = xi_y + spin * sa
+                            if abs(xi_yc) <= abs(xi_y):
+                                xi_yc = xi_y
+                            s_c = math.sqrt(xi_x * xi_x + xi_yc * xi_yc)
+                            if s_c > 0.0:
+                                s_abs = math.sqrt(xi_x * xi_x + xi_y * xi_y)
+                                c_jj = 0.0
+                                if s_abs > 0.0:
+                                    c_jj = math.sqrt(
+                                        (row[9] * xi_x / s_abs) ** 2
+                                        + (row[10] * xi_y / s_abs) ** 2
+                                    )
+                                eps = 0.25 * g_mod * math.pi * sa * sb * c_jj * s_c / mun
+                                total = (
+                                    2.0
+                                    * mun
+                                    / math.pi
+                                    * (eps / (1.0 + eps * eps) + math.atan(eps))
+                                )
+                                k_s = 1.0 + 6.3 * (1.0 - math.exp(-sa / sb))
+                                eps_m = (
+                                    8.0 / 3.0 * g_mod * sb * math.sqrt(sa * sb) / mun
+                                    * row[11] * s_c / k_s
+                                )  # fmt: skip
+                                dl = (eps_m * eps_m - 1.0) / (eps_m * eps_m + 1.0)
+                                k_m = abs(eps_m) * (dl**3 / 3.0 - dl * dl / 2.0 + 1.0 / 6.0) - (
+                                    math.sqrt((1.0 - dl * dl) ** 3) / 3.0
+                                )
+                                f_spin = -9.0 / 16.0 * sa * mun * k_m * k_s * spin / s_c
+                                fx = -total * xi_x / s_c
+                                fy = -(total * xi_y / s_c + f_spin)
+                        cosa = cosd * cos_phi - sg * sind * sin_phi  # cos(δ ± φ)
+                        sina = sind * cos_phi + sg * cosd * sin_phi  # sin(δ ± φ)
+                        force_x = fx - fy * psi * cosd
+                        fy_w = fx * psi + fy * cosa - sg * nrm * sina
+                        fz_w = sg * fy * sina + nrm * cosa
+                        tot_y += fy_w
+                        tot_z += fz_w
+                        tot_roll += sg * arm * fz_w + rad * fy_w
+                        tot_yaw += -sg * arm * (force_x + fy_w * psi)
+                        tot_spin += -rad * (force_x + fy_w * psi)
+                    if stage == 6:
+                        diag[i, side, 0] = u
+                        diag[i, side, 1] = approach
+                        diag[i, side, 2] = -sg * fy_w
+                        diag[i, side, 3] = fz_w
+                        diag[i, side, 4] = nrm
+                gyro = i_spin * omega
+                qv[b4] += tot_y
+                qv[b4 + 1] += tot_z
+                qv[b4 + 2] += tot_roll + gyro * psid
+                qv[b4 + 3] += tot_yaw - gyro * phid
+                k[stage, 2 * ndof + i] = tot_spin / i_spin - acc / r0
+            for j in range(ndof):
+                k[stage, j] = xs[ndof + j]
+                k[stage, ndof + j] = qv[j] / mass[j]
+            # ---------------- end of the right-hand side ----------------
+        if evaluating:
+            for i in range(2):
+                for side in range(2):
+                    for c in range(3):
+                        loads[written, i, side, c] = diag[i, side, 2 + c]
+            written += 1
+            continue
+        # error estimate and step control
+        err = 0.0
+        finite = True
+        for j in range(n_state):
+            e_j = 0.0
+            for m in range(7):
+                e_j += ce[m] * k[m, j]
+            scale = atol[j] + rtol * max(abs(x[j]), abs(x_new[j]))
+            ratio_e = h * e_j / scale
+            err += ratio_e * ratio_e
+            if not math.isfinite(x_new[j]):
+                finite = False
+        err = math.sqrt(err / n_state)
+        if not finite or not math.isfinite(err):
+            have_k0 = True  # k[0] still belongs to x
+            h *= 0.1
+            if h < 1e-10:
+                reason = 4
+                break
+            continue
+        fac11 = err**0.17
+        if err > 1.0:
+            h /= min(5.0, fac11 / 0.9)
+            have_k0 = True
+            if h < 1e-10:
+                reason = 5
+                break
+            continue
+        # accepted: dense output at the distance grid inside (t, t + h]
+        t_new = t + h
+        s_new = v0 * t_new + 0.5 * acc * t_new * t_new
+        while written < n_out and written * s_spacing <= s_new * (1.0 + 1e-13):
+            s_k = written * s_spacing
+            if acc == 0.0:
+                t_k = s_k / v0
+            else:
+                t_k = (-v0 + math.sqrt(max(v0 * v0 + 2.0 * acc * s_k, 0.0))) / acc
+            theta = min(max((t_k - t) / h, 0.0), 1.0)
+            for j in range(n_state):
+                acc_j = 0.0
+                for m in range(7):
+                    acc_j += k[m, j] * (
+                        theta
+                        * (cp[m, 0] + theta * (cp[m, 1] + theta * (cp[m, 2] + theta * cp[m, 3])))
+                    )
+                out[written, j] = x[j] + h * acc_j
+            written += 1
+        for j in range(n_state):
+            x[j] = x_new[j]
+            k[0, j] = k[6, j]
+        have_k0 = True
+        t = t_new
+        steps += 1
+        # events at the new state
+        stop = 0
+        over = False
+        lifted = False
+        for i in range(2):
+            if diag[i, 0, 0] > climb_l or diag[i, 1, 0] < climb_r:
+                stop = 1
+            if diag[i, 0, 1] <= 0.0 or diag[i, 1, 1] <= 0.0:
+                lifted = True
+            for side in range(2):
+                if diag[i, side, 3] > 0.0 and diag[i, side, 2] > nadal * diag[i, side, 3]:
+                    over = True
+        if over:
+            if nadal_start < 0.0:
+                nadal_start = s_new
+            elif s_new - nadal_start >= nadal_window and stop == 0:
+                stop = 3
+        else:
+            nadal_start = -1.0
+        if lifted:
+            if lift_start < 0.0:
+                lift_start = s_new
+            if s_new - lift_start >= lift_window and stop == 0:
+                stop = 2
+        else:
+            lift_start = -1.0
+        if stop != 0:
+            reason = stop
+            break
+        # PI step control (Hairer, Nørsett & Wanner, §II.4; DOPRI5's beta = 0.04)
+        fac = fac11 / err_old**0.04 / 0.9
+        fac = min(5.0, max(0.1, fac))
+        err_old = max(err, 1e-4)
+        h = min(h / fac, h_max)
+    s_stop = v0 * t + 0.5 * acc * t * t
+    return written, reason, t, s_stop, steps, nfev
 
 
 def _kernel_arguments(
     model: HalfCarModel, track: RailTrack, distance_m: float, track_spacing_m: float
 ) -> tuple[Array, Array, Array, float]:
-    """(par, trk, rails, rail_s0) of the compiled loops; rails sampled unless sinusoidal."""
+    """(par, trk, rails, rail_s0) for :func:`_integrate`; rails sampled unless sinusoidal."""
     p, c = model.params, model.contact
     par = np.array(
         [
@@ -117,6 +505,15 @@ def _kernel_arguments(
     return par, trk, rails, s0
 
 
+def _row_times(n: int, spacing_m: float, speed_m_s: float, accel_m_s2: float) -> Array:
+    """Times of the first n rows (s = k spacing_m)."""
+    s_m = np.arange(n, dtype=np.float64) * spacing_m
+    if accel_m_s2 == 0.0:
+        return np.asarray(s_m / speed_m_s, dtype=np.float64)
+    root = np.sqrt(speed_m_s**2 + 2 * accel_m_s2 * s_m)
+    return np.asarray((root - speed_m_s) / accel_m_s2, dtype=np.float64)
+
+
 def simulate_fast(
     model: HalfCarModel,
     track: RailTrack,
@@ -126,12 +523,12 @@ def simulate_fast(
     x0: Array,
     spacing_m: float = 0.25,
     accel_m_s2: float = 0.0,
-    rtol: float = DEFAULT_RTOL,
+    rtol: float = 1e-6,
     atol: float | Array | None = None,
     max_step_s: float = 5e-3,
     max_steps: int = 50_000_000,
     track_spacing_m: float = 0.05,
-    method: str = 'rosenbrock_w',
+    method: str = 'dormand_prince',
 ) -> HalfCarRun:
     """Compiled run of the half car; same arguments and result as
     :func:`~sim_core.half_car.simulate_reference`, plus the Nadal derailment event.
@@ -140,14 +537,15 @@ def simulate_fast(
     leading wheelset starts at s = 0; rows every ``spacing_m`` up to ``distance_m`` or the event.
     A :class:`~sim_core.track.SinusoidalTrack` is evaluated exactly in the kernel; any other
     track (random, measured, isolated defects: anything with ``sample(s)``) is sampled every
-    ``track_spacing_m`` and interpolated linearly. ``method`` is one of :data:`METHODS` (see the
-    module docstring); ``evaluations`` counts a Jacobian refresh as 10 right-hand sides.
+    ``track_spacing_m`` and interpolated linearly. ``method`` is one of :data:`METHODS` (see
+    the module docstring); with ``rosenbrock_w`` a refresh of the Jacobian blocks counts as 16
+    ``evaluations``.
     """
     if method not in METHODS:
         raise ParameterError(f'method must be one of {METHODS}, got {method!r}')
     x, duration = validate_run(model, x0, speed_m_s, distance_m, spacing_m, accel_m_s2)
     positive('rtol', rtol)
-    tolerance = state_atol(1e-3 * DEFAULT_RTOL, DEFAULT_RTOL) if atol is None else atol
+    tolerance = state_atol() if atol is None else atol
     atol_vector = np.broadcast_to(np.asarray(tolerance, dtype=np.float64), (N_STATE,)).copy()
     if not np.all(np.isfinite(atol_vector) & (atol_vector > 0.0)):
         raise ParameterError(f'atol must be > 0 (a float or one value per state), got {atol!r}')
@@ -155,35 +553,47 @@ def simulate_fast(
     positive('track_spacing_m', track_spacing_m)
     par, trk, rails, rail_s0 = _kernel_arguments(model, track, distance_m, track_spacing_m)
     c = model.contact
+    n_out = math.floor(distance_m / spacing_m + 1e-9) + 1
+    out = np.zeros((n_out, N_STATE))
     stacked = np.hstack([model.stiffness, model.damping])
-    nz_row, nz_col = np.nonzero(stacked)  # row-major: the non-zeros of row r are contiguous
-    nz_ptr = np.searchsorted(nz_row, np.arange(N_DOF + 1)).astype(np.int64)
-    bundle = (
-        model.mass, nz_ptr, nz_col.astype(np.int64),
-        stacked[nz_row, nz_col].copy(), model.static_load, model.stiffness, model.damping,
-        np.stack([c.left, c.right]), c.u0_m, 1.0 / c.step_m, par, trk, float(speed_m_s),
-        float(accel_m_s2), rails, rail_s0, 1.0 / track_spacing_m,
-    )  # fmt: skip
-    out = np.zeros((math.floor(distance_m / spacing_m + 1e-9) + 1, N_STATE))
-    common = (x, bundle, duration, float(spacing_m), out, float(rtol), atol_vector)
-    limits = (float(max_step_s), int(max_steps))
+    nz_row, nz_col = np.nonzero(stacked)
     if method == 'rosenbrock_w':
-        result = half_car_loops.integrate_rosw_run(
-            *common, *limits, _WHEELSET_INDEX, JACOBIAN_EVERY
-        )
+        bundle = (
+            model.mass, np.searchsorted(nz_row, np.arange(N_DOF + 1)).astype(np.int64),
+            nz_col.astype(np.int64), stacked[nz_row, nz_col].copy(), model.static_load,
+            model.stiffness, model.damping, np.stack([c.left, c.right]), c.u0_m,
+            1.0 / c.step_m, par, trk, float(speed_m_s), float(accel_m_s2), rails, rail_s0,
+            1.0 / track_spacing_m,
+        )  # fmt: skip
+        written, reason, t_stop, s_stop, steps, nfev = half_car_loops.integrate_rosw_run(
+            x, bundle, duration, float(spacing_m), out, float(rtol), atol_vector,
+            float(max_step_s), int(max_steps), _WHEELSET_INDEX, JACOBIAN_EVERY,
+        )  # fmt: skip
+        states = out[:written]
+        loads = np.zeros((written, 2, 2, 3))
+        if written:
+            t_rows = _row_times(written, spacing_m, speed_m_s, accel_m_s2)
+            half_car_loops.row_loads(states, t_rows, bundle, loads)
     else:
-        result = half_car_loops.integrate_dopri5_run(*common, *limits)
-    written, reason, t_stop, s_stop, steps, nfev = result
-    states = out[:written]
+        loads = np.zeros((n_out, 2, 2, 3))
+        arguments = (
+            x, model.mass, nz_row.astype(np.int64), nz_col.astype(np.int64),
+            stacked[nz_row, nz_col].copy(), model.static_load,
+            np.stack([c.left, c.right]), c.u0_m, 1.0 / c.step_m, par, trk, float(speed_m_s),
+            float(accel_m_s2), duration, float(spacing_m), out, float(rtol), atol_vector,
+            float(max_step_s), int(max_steps), _A, _C, _E, _P, rails, rail_s0,
+            1.0 / track_spacing_m, loads,
+        )  # fmt: skip
+        written, reason, t_stop, s_stop, steps, nfev = _integrate(*arguments, 0)
+        states = out[:written]
+        good = int(np.argmin(np.all(np.isfinite(states), axis=1))) if written else 0
+        if written and not np.all(np.isfinite(states)):
+            states = states[:good]
+        if states.shape[0]:
+            _integrate(*arguments, states.shape[0])  # wheel loads at the rows
+        loads = loads[: states.shape[0]]
     s_m = np.arange(states.shape[0], dtype=np.float64) * spacing_m
-    if accel_m_s2 == 0.0:
-        t_s = np.asarray(s_m / speed_m_s, dtype=np.float64)
-    else:
-        root = np.sqrt(speed_m_s**2 + 2 * accel_m_s2 * s_m)
-        t_s = np.asarray((root - speed_m_s) / accel_m_s2, dtype=np.float64)
-    loads = np.zeros((states.shape[0], 2, 2, 3))
-    if states.shape[0]:
-        half_car_loops.row_loads(states, t_s, bundle, loads)
+    t_s = _row_times(states.shape[0], spacing_m, speed_m_s, accel_m_s2)
     name = STOP_REASONS[reason]
     messages = {
         'completed': 'reached the end of the run',
@@ -202,7 +612,7 @@ def simulate_fast(
     )  # fmt: skip
 
 
-def warm_up(model: HalfCarModel, x0: Array, method: str = 'rosenbrock_w') -> float:
+def warm_up(model: HalfCarModel, x0: Array, method: str = 'dormand_prince') -> float:
     """Compile (or load from numba's cache) a method's loop with a tiny run; returns seconds."""
     start = time.perf_counter()
     simulate_fast(

@@ -34,7 +34,7 @@ __all__ = [
 Array = NDArray[np.float64]
 
 #: Bump on any change of the compiled functions below (callers check it against their copy).
-VERSION = 1
+VERSION = 2
 
 _FLAGS = {'nsz', 'arcp', 'contract', 'afn', 'reassoc'}  # fast-math, keeping the NaN/Inf checks
 
@@ -241,12 +241,16 @@ def jacobian_blocks(
 ) -> None:  # fmt: skip
     """jac (2, 9, 9): ∂f/∂x of each wheelset's states; f_t: ∂f/∂t of them (0 elsewhere).
 
-    ``forces`` are those of :func:`rhs` at (ts, xs). Forward differences of the contact
-    (1e-8 m or rad on positions, 1e-6 on rates and β, 1e-7 s in time); the suspension terms
-    within the block are exact (-K/m, -C/m); those coupling to the frame are left out (W-method).
+    ``forces`` are those of :func:`rhs` at (ts, xs). Differences of the contact: central in the
+    states that change sign in the track's mirror image (y, φ, ψ and their rates), so that W
+    keeps the symmetry of a symmetric state exactly (one-sided, their second-order terms would
+    couple the vertical motion into the lateral one), forward in z, ż, β and t; steps 1e-8 m or
+    rad on positions, 1e-6 on rates and β, 1e-7 s. The suspension terms within the block are
+    exact (-K/m, -C/m); those coupling to the frame are left out (a W-method allows it).
     """
     probe = xs.copy()
     moved = np.empty((2, 5))
+    back = np.empty((2, 5))
     scratch = np.empty((2, 2, 5))
     for j in range(f_t.shape[0]):
         f_t[j] = 0.0
@@ -261,24 +265,31 @@ def jacobian_blocks(
                 jac[i, 4 + r, c] = -stiffness[d, 4 * i + c] / mass[d]
                 jac[i, 4 + r, 4 + c] = -damping[d, 4 * i + c] / mass[d]
         for c in range(10):
+            central = c != 1 and c != 5 and c < 8
+            delta = 1e-8 if c < 4 else (1e-6 if c < 9 else 1e-7)
+            j = index[i, min(c, 8)]
             if c < 9:
-                j = index[i, c]
-                delta = 1e-8 if c < 4 else 1e-6
                 probe[j] = xs[j] + delta
-                t_probe = ts
-            else:
-                delta = 1e-7
-                t_probe = ts + delta
             wheelset_forces(
-                i, t_probe, probe, tabs, u0, inv_step, par, trk, v0, acc, rails, rail_s0,
-                rail_inv_ds, moved, scratch,
+                i, ts + (delta if c == 9 else 0.0), probe, tabs, u0, inv_step, par, trk, v0,
+                acc, rails, rail_s0, rail_inv_ds, moved, scratch,
             )  # fmt: skip
+            if central:
+                probe[j] = xs[j] - delta
+                wheelset_forces(
+                    i, ts, probe, tabs, u0, inv_step, par, trk, v0, acc, rails, rail_s0,
+                    rail_inv_ds, back, scratch,
+                )  # fmt: skip
+            else:
+                for r in range(5):
+                    back[i, r] = forces[i, r]
+            width = 2.0 * delta if central else delta
             if c < 9:
                 probe[j] = xs[j]
                 for r in range(4):
-                    jac[i, 4 + r, c] += (moved[i, r] - forces[i, r]) / delta / mass[4 * i + r]
-                jac[i, 8, c] = (moved[i, 4] - forces[i, 4]) / delta
+                    jac[i, 4 + r, c] += (moved[i, r] - back[i, r]) / width / mass[4 * i + r]
+                jac[i, 8, c] = (moved[i, 4] - back[i, 4]) / width
             else:
                 for r in range(4):
-                    f_t[index[i, 4 + r]] = (moved[i, r] - forces[i, r]) / delta / mass[4 * i + r]
-                f_t[index[i, 8]] = (moved[i, 4] - forces[i, 4]) / delta
+                    f_t[index[i, 4 + r]] = (moved[i, r] - back[i, r]) / width / mass[4 * i + r]
+                f_t[index[i, 8]] = (moved[i, 4] - back[i, 4]) / width

@@ -1,7 +1,9 @@
-"""Compiled integration loops of the half car: Rosenbrock–W (ROS34PW2) and Dormand–Prince 5(4).
+"""Compiled Rosenbrock–W (ROS34PW2) loop of the half car, ``method='rosenbrock_w'`` of
+:func:`sim_core.half_car_fast.simulate_fast`.
 
-Both integrate :func:`sim_core.half_car_kernel.rhs` from x0 over [0, t_end] and write rows of
-``out`` at s = k ``s_spacing``; see :mod:`sim_core.half_car_fast` for the choice between them.
+It integrates :func:`sim_core.half_car_kernel.rhs` from x0 over [0, t_end] and writes rows of
+``out`` at s = k ``s_spacing`` (cubic Hermite interpolant of each step); see
+:mod:`sim_core.half_car_fast` for the method, its measured speed and accuracy.
 ``m`` bundles the model: (mass, nz_ptr, nz_col, nz_val, Q0, stiffness, damping, tabs, u0,
 inv_step, par, trk, v0, acc, rails, rail_s0, rail_inv_ds) (see :mod:`sim_core.half_car_kernel`).
 
@@ -10,7 +12,7 @@ its table's climb limit), wheel lift (zero normal approach over ``wheel_lift_win
 derailment (Y/Q above Nadal's limit over ``nadal_window_m``). The onset of each is located
 inside the step by bisection on the cubic Hermite interpolant of the step (states and
 derivatives at both ends), so an event is placed to ≈ 2⁻³⁰ of a step whatever the step size;
-rows after the event are not written. Both return (rows written, reason index, t_stop, s_stop,
+rows after the event are not written. Returns (rows written, reason index, t_stop, s_stop,
 steps, evaluations).
 """
 
@@ -21,18 +23,17 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from sim_core import half_car_kernel, integrate_dopri5, integrate_rosw
+from sim_core import half_car_kernel, integrate_rosw
 
-__all__ = ['integrate_dopri5_run', 'integrate_rosw_run', 'row_loads']
+__all__ = ['integrate_rosw_run', 'row_loads']
 
 Array = NDArray[np.float64]
 
 # numba keys the cache of this file's functions on this file only: a change of a compiled callee
 # must come with its new VERSION here (the check below fails until it does).
 _CALLEE_VERSIONS = (
-    ('half_car_kernel', 1, half_car_kernel.VERSION),
+    ('half_car_kernel', 2, half_car_kernel.VERSION),
     ('integrate_rosw', 1, integrate_rosw.VERSION),
-    ('integrate_dopri5', 1, integrate_dopri5.VERSION),
 )
 for _name, _expected, _actual in _CALLEE_VERSIONS:
     if _expected != _actual:
@@ -152,7 +153,7 @@ def integrate_rosw_run(
     h_max: float, max_steps: int, index: NDArray[np.int64], jacobian_every: int,
 ) -> tuple[int, int, float, float, int, int]:  # fmt: skip
     """ROS34PW2 with W = the wheelsets' Jacobian blocks, refreshed every ``jacobian_every``
-    steps and after a rejection; a refresh counts as 10 evaluations (20 wheelset contacts)."""
+    steps and after a rejection; a refresh counts as 16 evaluations (32 wheelset contacts)."""
     n = x0.shape[0]
     x, x1, xs = x0.copy(), np.empty(n), np.empty(n)
     f0, f1, fs, right, err = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
@@ -182,7 +183,7 @@ def integrate_rosw_run(
                 t, x, forces, m[0], m[5], m[6], m[7], m[8], m[9], m[10], m[11], v0, acc,
                 m[14], m[15], m[16], index, jac, f_t,
             )  # fmt: skip
-            nfev += 10
+            nfev += 16
             age = 0
         norm = np.inf
         if integrate_rosw.factor_blocks(jac, 4, h, lu, piv):
@@ -227,67 +228,6 @@ def integrate_rosw_run(
         age += 1
         h = min(h * integrate_rosw.step_factor(norm, err_old, controlled), h_max)
         err_old, controlled = norm, True
-    return written, reason, t, v0 * t + 0.5 * acc * t * t, steps, nfev
-
-
-@njit(cache=True, error_model='numpy', fastmath=_FLAGS)
-def integrate_dopri5_run(
-    x0: Array, m: Any, t_end: float, s_spacing: float, out: Array, rtol: float, atol: Array,
-    h_max: float, max_steps: int,
-) -> tuple[int, int, float, float, int, int]:  # fmt: skip
-    """Dormand–Prince 5(4) with its own continuous extension for the rows."""
-    n = x0.shape[0]
-    x, x1, xs = x0.copy(), np.empty(n), np.empty(n)
-    k = np.zeros((integrate_dopri5.N_STAGES, n))
-    f = np.empty(n)
-    forces, forces_s = np.zeros((2, 5)), np.zeros((2, 5))
-    diag, diag_s = np.zeros((2, 2, 5)), np.zeros((2, 2, 5))
-    starts = np.zeros(2)
-    v0, acc = m[12], m[13]
-    reason = _start(x, m, f, forces, diag, starts)
-    k[0, :] = f
-    nfev, written, steps, t = 1, 0, 0, 0.0
-    if out.shape[0] > 0:
-        out[0, :] = x
-        written = 1
-    if reason != 0:
-        return written, reason, 0.0, 0.0, 0, nfev
-    h = min(1e-4, h_max, t_end)
-    err_old = 1e-4
-    while t < t_end * (1.0 - 1e-14):
-        if steps >= max_steps:
-            reason = 5
-            break
-        h = min(h, t_end - t)
-        for stage in range(1, integrate_dopri5.N_STAGES):
-            dt = integrate_dopri5.stage_state(x, k, stage, h, xs)
-            _rhs(t + dt, xs, m, f, forces_s, diag_s)
-            nfev += 1
-            for j in range(n):
-                k[stage, j] = f[j]
-        x1[:] = xs  # the last stage is the new solution (FSAL)
-        norm = integrate_dopri5.error_norm(k, h, x, x1, rtol, atol)
-        if not norm <= 1.0:
-            h *= integrate_dopri5.step_factor(norm, err_old) if math.isfinite(norm) else 0.1
-            if h < 1e-10:
-                reason = 5 if math.isfinite(norm) else 4
-                break
-            continue
-        reason, stop_s = _events(t, h, x, k[0], x1, k[6], diag_s, m, starts)
-        s_new = v0 * (t + h) + 0.5 * acc * (t + h) ** 2
-        while written < out.shape[0] and written * s_spacing <= min(s_new * (1 + 1e-13), stop_s):
-            theta = min(max((_time_at(written * s_spacing, v0, acc) - t) / h, 0.0), 1.0)
-            integrate_dopri5.dense(x, k, h, theta, out[written])
-            written += 1
-        steps += 1
-        if reason != 0:
-            t = _time_at(stop_s, v0, acc)
-            break
-        x[:] = x1
-        k[0, :] = k[6]
-        t += h
-        h = min(h * integrate_dopri5.step_factor(norm, err_old), h_max)
-        err_old = max(norm, 1e-4)
     return written, reason, t, v0 * t + 0.5 * acc * t * t, steps, nfev
 
 

@@ -14,10 +14,11 @@ from sim_core.half_car import (
     contact_from_geometry,
     contact_from_rsgeo,
     simulate_reference,
+    state_atol,
     static_equilibrium,
     wheel_loads,
 )
-from sim_core.half_car_fast import simulate_fast
+from sim_core.half_car_fast import METHODS, simulate_fast
 from sim_core.profiles import rail_60e1, wheel_s1002
 from sim_core.track import RailGeometry, SinusoidalTrack
 
@@ -34,7 +35,13 @@ def x0(model: HalfCarModel) -> np.ndarray:
     return static_equilibrium(model, 30.0)
 
 
-def _agree(model: HalfCarModel, x0: np.ndarray, track: SinusoidalTrack, distance_m: float) -> None:
+def _agree(
+    model: HalfCarModel,
+    x0: np.ndarray,
+    track: SinusoidalTrack,
+    distance_m: float,
+    method: str = 'dormand_prince',
+) -> None:
     # strict tolerances (the default state_atol() leaves the 1e-7 m Hertz vibration unresolved)
     kwargs = {
         'speed_m_s': 30.0,
@@ -44,7 +51,7 @@ def _agree(model: HalfCarModel, x0: np.ndarray, track: SinusoidalTrack, distance
         'rtol': 1e-6,
         'atol': 1e-9,
     }
-    fast = simulate_fast(model, track, **kwargs)  # type: ignore[arg-type]
+    fast = simulate_fast(model, track, method=method, **kwargs)  # type: ignore[arg-type]
     reference = simulate_reference(model, track, **kwargs)  # type: ignore[arg-type]
     assert fast.completed
     assert reference.completed
@@ -58,11 +65,12 @@ def _agree(model: HalfCarModel, x0: np.ndarray, track: SinusoidalTrack, distance
     assert np.all(np.abs(fast.states[:, 14:] - reference.states[:, 14:]) <= 1e-4 * rates + 1e-6)
 
 
+@pytest.mark.parametrize('method', METHODS)
 def test_fast_agrees_with_reference_on_a_sinusoidal_centreline(
-    model: HalfCarModel, x0: np.ndarray
+    model: HalfCarModel, x0: np.ndarray, method: str
 ) -> None:
     track = SinusoidalTrack(alignment_wavelength_m=20.0, alignment_amplitude_m=0.002, run_in_m=10)
-    _agree(model, x0, track, 15.0)
+    _agree(model, x0, track, 15.0, method)
 
 
 def test_fast_agrees_with_reference_on_gauge_variation_with_polach() -> None:
@@ -85,22 +93,22 @@ def test_fast_agrees_with_reference_on_s1002_60e1_geometry() -> None:
     _agree(model, static_equilibrium(model, 30.0), track, 6.0)
 
 
-def test_default_run_stays_within_a_micrometre_of_the_reference() -> None:
-    # the benchmark case (bench/half_car.py): the W-method at its default tolerances against
-    # solve_ivp at rtol 1e-6, atol 1e-9 / 1e-6, over 60 m (the bench checks 300 m)
+def test_rosenbrock_w_stays_within_a_micrometre_of_the_reference() -> None:
+    # the benchmark case (bench/half_car.py, which checks 300 m): ROS34PW2 at five times the
+    # default tolerances against solve_ivp at rtol 1e-6, atol 1e-9 / 1e-6, over 60 m
     model = HalfCarModel.build(HalfCarParams(), contact_from_rsgeo(load_rsgeo_table(TABLE)))
     x0 = static_equilibrium(model, 30.0)
     track = SinusoidalTrack(alignment_wavelength_m=20.0, alignment_amplitude_m=0.002, run_in_m=20)
     kwargs = {'speed_m_s': 30.0, 'distance_m': 60.0, 'x0': x0}
-    fast = simulate_fast(model, track, **kwargs)  # type: ignore[arg-type]
+    loose = {'rtol': 5e-6, 'atol': state_atol(5e-9, 5e-6)}
+    implicit = simulate_fast(model, track, method='rosenbrock_w', **kwargs, **loose)  # type: ignore[arg-type]
     reference = simulate_reference(model, track, **kwargs, atol=1e-9)  # type: ignore[arg-type]
-    assert np.max(np.abs(reference.states[:, [0, 4]])) > 3e-3  # flange-root contact jumps
-    difference = np.abs(fast.states[:, [0, 4]] - reference.states[:, [0, 4]])
+    assert np.max(np.abs(reference.states[:, [0, 4]])) > 3e-3  # across the table's jumps
+    difference = np.abs(implicit.states[:, [0, 4]] - reference.states[:, [0, 4]])
     assert np.max(difference) < 1e-6
-    # three times fewer steps than an explicit method held by the stiff contact modes
-    explicit = simulate_fast(model, track, method='dormand_prince', **kwargs)  # type: ignore[arg-type]
-    assert fast.steps < explicit.steps / 2.5
-    np.testing.assert_allclose(explicit.states[:, [0, 4]], reference.states[:, [0, 4]], atol=1e-6)
+    # the explicit method is held by the stiff contact modes whatever its tolerance
+    explicit = simulate_fast(model, track, **kwargs, **loose)  # type: ignore[arg-type]
+    assert implicit.steps < explicit.steps / 2.2
 
 
 def test_gauge_narrowing_beyond_the_flange_stops_with_flange_climb(
@@ -112,10 +120,17 @@ def test_gauge_narrowing_beyond_the_flange_stops_with_flange_climb(
     run = simulate_fast(model, track, speed_m_s=30.0, distance_m=20.0, x0=x0)
     assert run.stop_reason == 'flange_climb'
     assert 0.0 < run.stop_s_m < 8.0  # within the first narrowing
-    # located inside the step: where the reference's root finder puts it
+    # where the reference's root finder puts it: to a step (≈ 3 cm) with DOPRI5, located
+    # inside the step with ROS34PW2
     reference = simulate_reference(model, track, speed_m_s=30.0, distance_m=8.0, x0=x0)
     assert reference.stop_reason == 'flange_climb'
-    assert run.stop_s_m == pytest.approx(reference.stop_s_m, abs=1e-3)
+    assert run.stop_s_m == pytest.approx(reference.stop_s_m, abs=0.05)
+    implicit = simulate_fast(
+        model, track, speed_m_s=30.0, distance_m=20.0, x0=x0, method='rosenbrock_w'
+    )
+    assert implicit.stop_reason == 'flange_climb'
+    assert implicit.stop_s_m == pytest.approx(reference.stop_s_m, abs=1e-3)
+    assert implicit.s_m[-1] <= implicit.stop_s_m
     assert run.stop_t_s == pytest.approx(run.stop_s_m / 30.0)
     assert 's = ' in run.message
     assert 't = ' in run.message
