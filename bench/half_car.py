@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from sim_core import half_car_loops
 from sim_core.contact_table import load_rsgeo_table
 from sim_core.half_car import (
     HalfCarModel,
@@ -32,8 +33,7 @@ from sim_core.half_car import (
     state_atol,
     static_equilibrium,
 )
-from sim_core import half_car_loops
-from sim_core.half_car_fast import METHODS, simulate_fast, warm_up
+from sim_core.half_car_fast import METHODS, _integrate, simulate_fast, warm_up
 from sim_core.track import SinusoidalTrack
 
 _TABLE = Path(__file__).resolve().parents[2] / 'shared' / 'data' / 'dtu-rsgeo' / 'RSGEO_1o40.dat'
@@ -58,7 +58,7 @@ def main(argv: list[str] | None = None) -> int:
     track = SinusoidalTrack(
         alignment_wavelength_m=20.0, alignment_amplitude_m=0.002, run_in_m=20.0
     )
-    loop = getattr(half_car_loops, f'integrate_{"rosw" if args.method == METHODS[0] else "dopri5"}_run')
+    loop = half_car_loops.integrate_rosw_run if args.method == 'rosenbrock_w' else _integrate
     hits_before = sum(loop.stats.cache_hits.values())
     warm_up_s = warm_up(model, x0, args.method)
     from_cache = sum(loop.stats.cache_hits.values()) > hits_before

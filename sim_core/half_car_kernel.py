@@ -5,7 +5,7 @@
 Q0 - K q - C q̇ plus both wheelsets), :func:`jacobian_blocks` the 9 × 9 Jacobian of each
 wheelset's own states (y, z, φ, ψ, their rates and β: the contact, which holds every stiff mode,
 and the wheelset's own suspension terms) with the time derivative of its right-hand side, by
-forward differences of :func:`wheelset_forces` only.
+finite differences of :func:`wheelset_forces` only.
 
 ``tabs`` (2, n, 14) are the left and right tables of :class:`~sim_core.half_car.HalfCarContact`,
 interpolated linearly as :meth:`~sim_core.half_car.HalfCarContact.row` does (end rows beyond).
@@ -34,7 +34,7 @@ __all__ = [
 Array = NDArray[np.float64]
 
 #: Bump on any change of the compiled functions below (callers check it against their copy).
-VERSION = 2
+VERSION = 3
 
 _FLAGS = {'nsz', 'arcp', 'contract', 'afn', 'reassoc'}  # fast-math, keeping the NaN/Inf checks
 
@@ -52,7 +52,7 @@ def wheelset_index() -> NDArray[np.int64]:
 def _cell(tabs: Array, side: int, kk: int, col: int, f: float) -> float:
     """Column ``col`` of the table of ``side`` interpolated at fraction f of cell kk."""
     low = tabs[side, kk, col]
-    return low + f * (tabs[side, kk + 1, col] - low)
+    return float(low + f * (tabs[side, kk + 1, col] - low))
 
 
 @njit(cache=True, error_model='numpy', fastmath=_FLAGS, inline='always')
@@ -166,15 +166,11 @@ def wheelset_forces(
                     s_abs = math.sqrt(xi_x * xi_x + xi_y * xi_y)
                     c_jj = 0.0
                     if s_abs > 0.0:
-                        c_jj = math.sqrt(
-                            (c11 * xi_x / s_abs) ** 2 + (c22 * xi_y / s_abs) ** 2
-                        )
+                        c_jj = math.sqrt((c11 * xi_x / s_abs) ** 2 + (c22 * xi_y / s_abs) ** 2)
                     eps = 0.25 * g_mod * math.pi * sa * sb * c_jj * s_c / mun
                     total = 2.0 * mun / math.pi * (eps / (1.0 + eps * eps) + math.atan(eps))
                     k_s = 1.0 + 6.3 * (1.0 - math.exp(-sa / sb))
-                    eps_m = (
-                        8.0 / 3.0 * g_mod * sb * math.sqrt(sa * sb) / mun * c23 * s_c / k_s
-                    )
+                    eps_m = 8.0 / 3.0 * g_mod * sb * math.sqrt(sa * sb) / mun * c23 * s_c / k_s
                     dl = (eps_m * eps_m - 1.0) / (eps_m * eps_m + 1.0)
                     k_m = abs(eps_m) * (dl**3 / 3.0 - dl * dl / 2.0 + 1.0 / 6.0) - (
                         math.sqrt((1.0 - dl * dl) ** 3) / 3.0

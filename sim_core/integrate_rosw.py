@@ -19,7 +19,7 @@ The caller owns the loop (its right-hand side is compiled inside it) and uses th
 :func:`stage_state`, :func:`stage_rhs`, :func:`factor_blocks`, :func:`solve_blocks`,
 :func:`combine`, :func:`error_norm`, :func:`step_factor`, :func:`hermite`. A compiled caller
 cached with ``cache=True`` must compare :data:`VERSION` with its own copy at import, because
-numba keys the cache on the caller's file only (see :mod:`sim_core.half_car_fast`).
+numba keys the cache on the caller's file only (see :mod:`sim_core.half_car_loops`).
 """
 
 import numpy as np
@@ -45,7 +45,7 @@ __all__ = [
 Array = NDArray[np.float64]
 
 #: Bump on any change of the compiled functions below (callers check it against their copy).
-VERSION = 1
+VERSION = 2
 
 N_STAGES = 4
 #: Order of the solution (the error estimate is of order ORDER - 1).
@@ -108,7 +108,7 @@ def stage_state(x: Array, u: Array, stage: int, h: float, out: Array) -> float:
         for m in range(stage):
             acc += _TA[stage, m] * u[m, j]
         out[j] = acc
-    return _ALPHA_SUM[stage] * h
+    return float(_ALPHA_SUM[stage] * h)
 
 
 @njit(cache=True, error_model='numpy', inline='always')
@@ -238,7 +238,7 @@ def step_factor(err: float, err_old: float, accepted_before: bool) -> float:
         fac = 0.9 * err ** (-0.7 / ORDER) * max(err_old, 1e-10) ** (0.4 / ORDER)
     else:
         fac = 0.9 * err ** (-1.0 / ORDER)
-    return min(5.0, max(0.2, fac))
+    return float(min(5.0, max(0.2, fac)))
 
 
 @njit(cache=True, error_model='numpy', inline='always')
