@@ -7,9 +7,11 @@ not held by the stiff contact modes (measurements and the reasons for the defaul
 One module-level ``@njit(cache=True)`` function, :func:`_integrate`, holds both the adaptive
 Dormand–Prince 5(4) integrator (FSAL, error per step e = h Σ (b_j - b*_j) k_j in the RMS norm
 scaled by atol + rtol max(|x|, |x_new|), PI step control as in Hairer's DOPRI5) and the
-right-hand side, written out inside the stage loop: numba's on-disk cache only works with both in
-one function, and compiling the loop, not just the right-hand side, is what makes the run several
-hundred times faster than real time. The explicit step is bounded by stability near 1 ms (the
+right-hand side, written out inside the stage loop: compiling the loop, not just the right-hand
+side, is what makes the run several hundred times faster than real time, and the inline copy
+measured faster than calling the compiled kernel of :mod:`sim_core.half_car_kernel` that
+``rosenbrock_w`` uses (≈ 0.37 against ≈ 0.56 µs per evaluation in this loop); the two are
+tested against the same reference. The explicit step is bounded by stability near 1 ms (the
 undamped Hertz vertical mode of the wheelsets, |λ| ≈ 1670 1/s at ≈ 266 Hz, and the spin-creep
 decay, ≈ 1930 1/s at 30 m/s); with a 1e-9 tolerance on the rates as well it falls to ≈ 0.6 ms,
 because the tiny vertical vibration is then resolved (:func:`~sim_core.half_car.state_atol`).
@@ -38,12 +40,16 @@ cross four times per period (DOPRI5 here: 20 338 steps at any tolerance, 7e-8 m;
 17 000 steps and 6e-8 m at the same tolerances, 8 400 steps and 5e-7 m at five times them).
 Its step costs ≈ 2× a DOPRI5 step (four right-hand sides, Jacobian blocks every
 ``JACOBIAN_EVERY`` steps, small LU solves), so at the default tolerances DOPRI5 is faster and
-stays the default: ROS34PW2 gains ≈ 1.2× at 5e-7 m on this case, ≈ 1.3× at equal tolerances
-on a track that keeps the contact on the tread (0.5 mm alignment: 3.5 ms steps), and grows a
-rounding-seeded instability faster at loose tolerances (tests/vmv/test_half_car_run.py).
-Neither reaches issue 17's 1000× with a 1e-6 m trajectory. Not chosen: a smoothed (spline)
-table (the steps hardly grew: the table's jumps are genuine, and the model moved by 4e-8 m),
-and a quasi-static wheelset (the creep-damped lateral mode carries the motion).
+stays the default: ROS34PW2 gains ≈ 1.2× at 5e-7 m on this case; on a track that keeps the
+contact on the tread (0.5 mm alignment) it is ≈ 1.9× faster at the default tolerances (5 900
+against 22 800 steps over 20 s, both within 8e-8 m of the reference); at loose tolerances it
+grows a rounding-seeded instability faster (tests/vmv/test_half_car_run.py).
+Neither reaches issue 17's 1000× with a 1e-6 m trajectory (bench: ≈ 500 simulated s per CPU s
+for ROS34PW2 at five times the tolerances, 5.0e-7 m from the reference over 10 s; ≈ 430 for
+DOPRI5, 6.8e-8 m), and the ROS34PW2 loop takes about a minute to compile (once: numba's cache).
+Not chosen: a smoothed (cubic-spline) table, measured: the steps hardly grew (the table's jumps
+are genuine) and the model moved by 4e-8 m. Not tried: a quasi-static wheelset, since the
+creep-damped lateral and yaw modes (≈ 720 1/s) carry the motion itself.
 """
 
 import math

@@ -238,9 +238,9 @@ def jacobian_blocks(
     """jac (2, 9, 9): ∂f/∂x of each wheelset's states; f_t: ∂f/∂t of them (0 elsewhere).
 
     ``forces`` are those of :func:`rhs` at (ts, xs). Differences of the contact: central in the
-    states that change sign in the track's mirror image (y, φ, ψ and their rates), so that W
-    keeps the symmetry of a symmetric state exactly (one-sided, their second-order terms would
-    couple the vertical motion into the lateral one), forward in z, ż, β and t; steps 1e-8 m or
+    states that change sign in the track's mirror image (y, φ, ψ and their rates), so that at a
+    symmetric state W couples the vertical motion into the lateral one only by rounding (one-sided
+    differences would by their second-order terms), forward in z, ż, β and t; steps 1e-8 m or
     rad on positions, 1e-6 on rates and β, 1e-7 s. The suspension terms within the block are
     exact (-K/m, -C/m); those coupling to the frame are left out (a W-method allows it).
     """

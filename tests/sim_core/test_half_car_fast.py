@@ -7,7 +7,7 @@ import pytest
 
 from sim_core.contact_geometry import build_contact_geometry
 from sim_core.contact_table import load_rsgeo_table
-from sim_core.errors import SimulationError
+from sim_core.errors import ParameterError, SimulationError
 from sim_core.half_car import (
     HalfCarModel,
     HalfCarParams,
@@ -161,6 +161,10 @@ def test_non_finite_start_is_refused(model: HalfCarModel, x0: np.ndarray) -> Non
     bad[3] = np.nan
     with pytest.raises(SimulationError, match='x0 must be finite'):
         simulate_fast(model, SinusoidalTrack(), speed_m_s=30.0, distance_m=5.0, x0=bad)
+    with pytest.raises(ParameterError, match=r"method must be one of .*'euler'"):
+        simulate_fast(
+            model, SinusoidalTrack(), speed_m_s=30.0, distance_m=5.0, x0=x0, method='euler'
+        )
 
 
 class _SampledOnly:
