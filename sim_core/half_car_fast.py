@@ -75,6 +75,12 @@ from sim_core.half_car import (
 from sim_core.track import SinusoidalTrack
 from sim_core.validate import positive
 
+# numba keys the cache of _integrate on this file only: a change of half_car_kernel (whose
+# loaded_wheel it inlines) must come with its new VERSION here (the check fails until it does).
+_KERNEL_VERSION = 5
+if half_car_kernel.VERSION != _KERNEL_VERSION:
+    raise ImportError(f'sim_core.half_car_fast: set _KERNEL_VERSION to {half_car_kernel.VERSION}')
+
 __all__ = ['JACOBIAN_EVERY', 'METHODS', 'simulate_fast', 'warm_up']
 
 #: Integrators of :func:`simulate_fast` (the first is the default).
@@ -152,12 +158,6 @@ def _integrate(
     law = int(par[4])
     wheelbase, climb_l, climb_r, nadal, nadal_window = par[5], par[6], par[7], par[8], par[9]
     lift_window = par[10]
-    amp_a, lam_a, ph_a, amp_g, lam_g, ph_g, run_in = (
-        trk[0], trk[1], trk[2], trk[3], trk[4], trk[5], trk[6],
-    )  # fmt: skip
-    two_pi = 2.0 * math.pi
-    tabulated = trk[7] != 0.0
-    n_rail = rails.shape[0]
     k = np.zeros((7, n_state))
     x = x0.copy()
     xs = np.zeros(n_state)
@@ -219,29 +219,7 @@ def _integrate(
                 qv[nz_row[e]] -= nz_val[e] * xs[nz_col[e]]
             for i in range(2):
                 s_i = s_lead - i * wheelbase
-                if tabulated:  # rails sampled on a uniform s grid
-                    pos_s = (s_i - rail_s0) * rail_inv_ds
-                    kr = math.floor(pos_s)
-                    if kr < 0:
-                        kr = 0
-                    elif kr > n_rail - 2:
-                        kr = n_rail - 2
-                    fr = min(max(pos_s - kr, 0.0), 1.0)
-                    y_left = rails[kr, 0] + fr * (rails[kr + 1, 0] - rails[kr, 0])
-                    y_right = rails[kr, 1] + fr * (rails[kr + 1, 1] - rails[kr, 1])
-                else:  # sinusoidal track with its run-in window (sim_core.track)
-                    w = 1.0
-                    if run_in > 0.0 and s_i < run_in:
-                        ratio = max(s_i / run_in, 0.0)
-                        w = 0.5 * (1.0 - math.cos(math.pi * ratio))
-                    align = 0.0
-                    if amp_a != 0.0:
-                        align = w * amp_a * math.sin(two_pi * s_i / lam_a + ph_a)
-                    gauge = 0.0
-                    if amp_g != 0.0:
-                        gauge = w * amp_g * math.sin(two_pi * s_i / lam_g + ph_g)
-                    y_left = align + 0.5 * gauge
-                    y_right = align - 0.5 * gauge
+                y_left, y_right = half_car_kernel.rails_at(s_i, trk, rails, rail_s0, rail_inv_ds)
                 b4 = 4 * i
                 y, z, phi, psi = xs[b4], xs[b4 + 1], xs[b4 + 2], xs[b4 + 3]
                 yd, zd = xs[ndof + b4], xs[ndof + b4 + 1]
@@ -281,76 +259,16 @@ def _integrate(
                     fz_w = 0.0
                     nrm = 0.0
                     if approach > 0.0:
-                        n0 = row[5]
-                        ratio_n = approach / row[6]
-                        nrm = n0 * ratio_n * math.sqrt(ratio_n)
-                        scl = math.sqrt(ratio_n)  # (N/N0)^(1/3) = (q/q0)^(1/2)
-                        sa = row[7] * scl
-                        sb = row[8] * scl
-                        xi_x = (v + psi * yd + rad * (psi * phid - omega) - sg * arm * psid) / v
-                        xi_y = (
-                            (yd - v * psi + phi * zd + rad * phid) * cosd
-                            + sg * (zd + sg * arm * phid - phi * yd) * sind
-                        ) / v
-                        spin = (-sg * (omega - psi * phid) * sind + psid * cosd) / v
-                        gab = g_mod * sa * sb
-                        fxl = -gab * row[9] * xi_x
-                        fyl = -gab * (row[10] * xi_y + math.sqrt(sa * sb) * row[11] * spin)
-                        mun = mu * nrm
-                        fx = 0.0
-                        fy = 0.0
-                        if law == 0:
-                            fl = math.sqrt(fxl * fxl + fyl * fyl)
-                            if fl > 0.0:
-                                uu = fl / mun
-                                if uu < 3.0:
-                                    sat = mun * (uu - uu * uu / 3.0 + uu * uu * uu / 27.0)
-                                else:
-                                    sat = mun
-                                fx = fxl * sat / fl
-                                fy = fyl * sat / fl
-                        else:
-                            xi_yc = xi_y + spin * sa
-                            if abs(xi_yc) <= abs(xi_y):
-                                xi_yc = xi_y
-                            s_c = math.sqrt(xi_x * xi_x + xi_yc * xi_yc)
-                            if s_c > 0.0:
-                                s_abs = math.sqrt(xi_x * xi_x + xi_y * xi_y)
-                                c_jj = 0.0
-                                if s_abs > 0.0:
-                                    c_jj = math.sqrt(
-                                        (row[9] * xi_x / s_abs) ** 2
-                                        + (row[10] * xi_y / s_abs) ** 2
-                                    )
-                                eps = 0.25 * g_mod * math.pi * sa * sb * c_jj * s_c / mun
-                                total = (
-                                    2.0
-                                    * mun
-                                    / math.pi
-                                    * (eps / (1.0 + eps * eps) + math.atan(eps))
-                                )
-                                k_s = 1.0 + 6.3 * (1.0 - math.exp(-sa / sb))
-                                eps_m = (
-                                    8.0 / 3.0 * g_mod * sb * math.sqrt(sa * sb) / mun
-                                    * row[11] * s_c / k_s
-                                )  # fmt: skip
-                                dl = (eps_m * eps_m - 1.0) / (eps_m * eps_m + 1.0)
-                                k_m = abs(eps_m) * (dl**3 / 3.0 - dl * dl / 2.0 + 1.0 / 6.0) - (
-                                    math.sqrt((1.0 - dl * dl) ** 3) / 3.0
-                                )
-                                f_spin = -9.0 / 16.0 * sa * mun * k_m * k_s * spin / s_c
-                                fx = -total * xi_x / s_c
-                                fy = -(total * xi_y / s_c + f_spin)
-                        cosa = cosd * cos_phi - sg * sind * sin_phi  # cos(δ ± φ)
-                        sina = sind * cos_phi + sg * cosd * sin_phi  # sin(δ ± φ)
-                        force_x = fx - fy * psi * cosd
-                        fy_w = fx * psi + fy * cosa - sg * nrm * sina
-                        fz_w = sg * fy * sina + nrm * cosa
+                        fy_w, fz_w, roll_w, yaw_w, spin_w, nrm = half_car_kernel.loaded_wheel(
+                            sg, approach, rad, arm, cosd, sind, row[5], row[6], row[7], row[8],
+                            row[9], row[10], row[11], phi, psi, yd, zd, phid, psid, v, omega,
+                            cos_phi, sin_phi, law, g_mod, mu,
+                        )  # fmt: skip
                         tot_y += fy_w
                         tot_z += fz_w
-                        tot_roll += sg * arm * fz_w + rad * fy_w
-                        tot_yaw += -sg * arm * (force_x + fy_w * psi)
-                        tot_spin += -rad * (force_x + fy_w * psi)
+                        tot_roll += roll_w
+                        tot_yaw += yaw_w
+                        tot_spin += spin_w
                     if stage == 6:
                         diag[i, side, 0] = u
                         diag[i, side, 1] = approach

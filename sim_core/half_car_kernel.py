@@ -26,6 +26,8 @@ from numpy.typing import NDArray
 __all__ = [
     'VERSION',
     'jacobian_blocks',
+    'loaded_wheel',
+    'rails_at',
     'rhs',
     'wheelset_forces',
     'wheelset_index',
@@ -34,7 +36,7 @@ __all__ = [
 Array = NDArray[np.float64]
 
 #: Bump on any change of the compiled functions below (callers check it against their copy).
-VERSION = 3
+VERSION = 5
 
 _FLAGS = {'nsz', 'arcp', 'contract', 'afn', 'reassoc'}  # fast-math, keeping the NaN/Inf checks
 
@@ -56,7 +58,7 @@ def _cell(tabs: Array, side: int, kk: int, col: int, f: float) -> float:
 
 
 @njit(cache=True, error_model='numpy', fastmath=_FLAGS, inline='always')
-def _rails(
+def rails_at(
     s_i: float, trk: Array, rails: Array, rail_s0: float, rail_inv_ds: float
 ) -> tuple[float, float]:
     """(y_left, y_right) at distance s_i: the sinusoid with its run-in, or the sampled rails."""
@@ -84,6 +86,77 @@ def _rails(
 
 
 @njit(cache=True, error_model='numpy', fastmath=_FLAGS, inline='always')
+def loaded_wheel(
+    sg: float, approach: float, rad: float, arm: float, cosd: float, sind: float, n0: float,
+    q0: float, a0: float, b0: float, c11: float, c22: float, c23: float, phi: float,
+    psi: float, yd: float, zd: float, phid: float, psid: float, v: float, omega: float,
+    cos_phi: float, sin_phi: float, law: int, g_mod: float, mu: float,
+) -> tuple[float, float, float, float, float, float]:  # fmt: skip
+    """One wheel pressed on its rail (approach > 0): (lateral and vertical force on the wheelset,
+    its roll, yaw and spin moments, the normal force), as :func:`sim_core.half_car.wheel_forces`.
+
+    sg = +1 for the left wheel, -1 for the right; the table values (radius, arm, cos δ, sin δ,
+    static force and penetration, semi-axes, Kalker coefficients) at the wheel's contact, the
+    wheelset's roll, yaw and rates, the speed V, the spin Ω and cos φ, sin φ; law 0 is
+    Shen–Hedrick–Elkins, 1 Polach.
+    """
+    ratio_n = approach / q0
+    scl = math.sqrt(ratio_n)  # (N/N0)^(1/3) = (q/q0)^(1/2)
+    nrm = n0 * ratio_n * scl
+    sa = a0 * scl
+    sb = b0 * scl
+    xi_x = (v + psi * yd + rad * (psi * phid - omega) - sg * arm * psid) / v
+    xi_y = (
+        (yd - v * psi + phi * zd + rad * phid) * cosd
+        + sg * (zd + sg * arm * phid - phi * yd) * sind
+    ) / v
+    spin = (-sg * (omega - psi * phid) * sind + psid * cosd) / v
+    gab = g_mod * sa * sb
+    fxl = -gab * c11 * xi_x
+    fyl = -gab * (c22 * xi_y + math.sqrt(sa * sb) * c23 * spin)
+    mun = mu * nrm
+    fx = 0.0
+    fy = 0.0
+    if law == 0:  # Shen–Hedrick–Elkins
+        fl = math.sqrt(fxl * fxl + fyl * fyl)
+        if fl > 0.0:
+            uu = fl / mun
+            sat = mun * (uu - uu * uu / 3.0 + uu * uu * uu / 27.0) if uu < 3.0 else mun
+            fx = fxl * sat / fl
+            fy = fyl * sat / fl
+    else:  # Polach
+        xi_yc = xi_y + spin * sa
+        if abs(xi_yc) <= abs(xi_y):
+            xi_yc = xi_y
+        s_c = math.sqrt(xi_x * xi_x + xi_yc * xi_yc)
+        if s_c > 0.0:
+            s_abs = math.sqrt(xi_x * xi_x + xi_y * xi_y)
+            c_jj = 0.0
+            if s_abs > 0.0:
+                c_jj = math.sqrt((c11 * xi_x / s_abs) ** 2 + (c22 * xi_y / s_abs) ** 2)
+            eps = 0.25 * g_mod * math.pi * sa * sb * c_jj * s_c / mun
+            total = 2.0 * mun / math.pi * (eps / (1.0 + eps * eps) + math.atan(eps))
+            k_s = 1.0 + 6.3 * (1.0 - math.exp(-sa / sb))
+            eps_m = 8.0 / 3.0 * g_mod * sb * math.sqrt(sa * sb) / mun * c23 * s_c / k_s
+            dl = (eps_m * eps_m - 1.0) / (eps_m * eps_m + 1.0)
+            k_m = abs(eps_m) * (dl**3 / 3.0 - dl * dl / 2.0 + 1.0 / 6.0) - (
+                math.sqrt((1.0 - dl * dl) ** 3) / 3.0
+            )
+            f_spin = -9.0 / 16.0 * sa * mun * k_m * k_s * spin / s_c
+            fx = -total * xi_x / s_c
+            fy = -(total * xi_y / s_c + f_spin)
+    cosa = cosd * cos_phi - sg * sind * sin_phi  # cos(δ ± φ)
+    sina = sind * cos_phi + sg * cosd * sin_phi  # sin(δ ± φ)
+    force_x = fx - fy * psi * cosd
+    fy_w = fx * psi + fy * cosa - sg * nrm * sina
+    fz_w = sg * fy * sina + nrm * cosa
+    return (
+        fy_w, fz_w, sg * arm * fz_w + rad * fy_w, -sg * arm * (force_x + fy_w * psi),
+        -rad * (force_x + fy_w * psi), nrm,
+    )  # fmt: skip
+
+
+@njit(cache=True, error_model='numpy', fastmath=_FLAGS, inline='always')
 def wheelset_forces(
     i: int, ts: float, xs: Array, tabs: Array, u0: float, inv_step: float, par: Array,
     trk: Array, v0: float, acc: float, rails: Array, rail_s0: float, rail_inv_ds: float,
@@ -99,7 +172,7 @@ def wheelset_forces(
     law = int(par[4])
     s_i = v0 * ts + 0.5 * acc * ts * ts - i * par[5]
     v = v0 + acc * ts
-    y_left, y_right = _rails(s_i, trk, rails, rail_s0, rail_inv_ds)
+    y_left, y_right = rails_at(s_i, trk, rails, rail_s0, rail_inv_ds)
     b4 = 4 * i
     y, z, phi, psi = xs[b4], xs[b4 + 1], xs[b4 + 2], xs[b4 + 3]
     yd, zd = xs[ndof + b4], xs[ndof + b4 + 1]
@@ -130,64 +203,18 @@ def wheelset_forces(
         fz_w = 0.0
         nrm = 0.0
         if approach > 0.0:
-            ratio_n = approach / _cell(tabs, side, kk, 6, f)
-            scl = math.sqrt(ratio_n)  # (N/N0)^(1/3) = (q/q0)^(1/2)
-            nrm = _cell(tabs, side, kk, 5, f) * ratio_n * scl
-            sa = _cell(tabs, side, kk, 7, f) * scl
-            sb = _cell(tabs, side, kk, 8, f) * scl
-            c11 = _cell(tabs, side, kk, 9, f)
-            c22 = _cell(tabs, side, kk, 10, f)
-            c23 = _cell(tabs, side, kk, 11, f)
-            xi_x = (v + psi * yd + rad * (psi * phid - omega) - sg * arm * psid) / v
-            xi_y = (
-                (yd - v * psi + phi * zd + rad * phid) * cosd
-                + sg * (zd + sg * arm * phid - phi * yd) * sind
-            ) / v
-            spin = (-sg * (omega - psi * phid) * sind + psid * cosd) / v
-            gab = g_mod * sa * sb
-            fxl = -gab * c11 * xi_x
-            fyl = -gab * (c22 * xi_y + math.sqrt(sa * sb) * c23 * spin)
-            mun = mu * nrm
-            fx = 0.0
-            fy = 0.0
-            if law == 0:  # Shen–Hedrick–Elkins
-                fl = math.sqrt(fxl * fxl + fyl * fyl)
-                if fl > 0.0:
-                    uu = fl / mun
-                    sat = mun * (uu - uu * uu / 3.0 + uu * uu * uu / 27.0) if uu < 3.0 else mun
-                    fx = fxl * sat / fl
-                    fy = fyl * sat / fl
-            else:  # Polach
-                xi_yc = xi_y + spin * sa
-                if abs(xi_yc) <= abs(xi_y):
-                    xi_yc = xi_y
-                s_c = math.sqrt(xi_x * xi_x + xi_yc * xi_yc)
-                if s_c > 0.0:
-                    s_abs = math.sqrt(xi_x * xi_x + xi_y * xi_y)
-                    c_jj = 0.0
-                    if s_abs > 0.0:
-                        c_jj = math.sqrt((c11 * xi_x / s_abs) ** 2 + (c22 * xi_y / s_abs) ** 2)
-                    eps = 0.25 * g_mod * math.pi * sa * sb * c_jj * s_c / mun
-                    total = 2.0 * mun / math.pi * (eps / (1.0 + eps * eps) + math.atan(eps))
-                    k_s = 1.0 + 6.3 * (1.0 - math.exp(-sa / sb))
-                    eps_m = 8.0 / 3.0 * g_mod * sb * math.sqrt(sa * sb) / mun * c23 * s_c / k_s
-                    dl = (eps_m * eps_m - 1.0) / (eps_m * eps_m + 1.0)
-                    k_m = abs(eps_m) * (dl**3 / 3.0 - dl * dl / 2.0 + 1.0 / 6.0) - (
-                        math.sqrt((1.0 - dl * dl) ** 3) / 3.0
-                    )
-                    f_spin = -9.0 / 16.0 * sa * mun * k_m * k_s * spin / s_c
-                    fx = -total * xi_x / s_c
-                    fy = -(total * xi_y / s_c + f_spin)
-            cosa = cosd * cos_phi - sg * sind * sin_phi  # cos(δ ± φ)
-            sina = sind * cos_phi + sg * cosd * sin_phi  # sin(δ ± φ)
-            force_x = fx - fy * psi * cosd
-            fy_w = fx * psi + fy * cosa - sg * nrm * sina
-            fz_w = sg * fy * sina + nrm * cosa
+            fy_w, fz_w, roll_w, yaw_w, spin_w, nrm = loaded_wheel(
+                sg, approach, rad, arm, cosd, sind, _cell(tabs, side, kk, 5, f),
+                _cell(tabs, side, kk, 6, f), _cell(tabs, side, kk, 7, f),
+                _cell(tabs, side, kk, 8, f), _cell(tabs, side, kk, 9, f),
+                _cell(tabs, side, kk, 10, f), _cell(tabs, side, kk, 11, f), phi, psi, yd, zd,
+                phid, psid, v, omega, cos_phi, sin_phi, law, g_mod, mu,
+            )  # fmt: skip
             tot_y += fy_w
             tot_z += fz_w
-            tot_roll += sg * arm * fz_w + rad * fy_w
-            tot_yaw += -sg * arm * (force_x + fy_w * psi)
-            tot_spin += -rad * (force_x + fy_w * psi)
+            tot_roll += roll_w
+            tot_yaw += yaw_w
+            tot_spin += spin_w
         diag[i, side, 0] = u
         diag[i, side, 1] = approach
         diag[i, side, 2] = -sg * fy_w

@@ -32,7 +32,7 @@ Array = NDArray[np.float64]
 # numba keys the cache of this file's functions on this file only: a change of a compiled callee
 # must come with its new VERSION here (the check below fails until it does).
 _CALLEE_VERSIONS = (
-    ('half_car_kernel', 3, half_car_kernel.VERSION),
+    ('half_car_kernel', 5, half_car_kernel.VERSION),
     ('integrate_rosw', 2, integrate_rosw.VERSION),
 )
 for _name, _expected, _actual in _CALLEE_VERSIONS:
