@@ -7,11 +7,11 @@ not held by the stiff contact modes (measurements and the reasons for the defaul
 One module-level ``@njit(cache=True)`` function, :func:`_integrate`, holds both the adaptive
 Dormand–Prince 5(4) integrator (FSAL, error per step e = h Σ (b_j - b*_j) k_j in the RMS norm
 scaled by atol + rtol max(|x|, |x_new|), PI step control as in Hairer's DOPRI5) and the
-right-hand side, written out inside the stage loop: compiling the loop, not just the right-hand
-side, is what makes the run several hundred times faster than real time, and the inline copy
-measured faster than calling the compiled kernel of :mod:`sim_core.half_car_kernel` that
-``rosenbrock_w`` uses (≈ 0.37 against ≈ 0.56 µs per evaluation in this loop); the two are
-tested against the same reference. The explicit step is bounded by stability near 1 ms (the
+right-hand side, written out inside the stage loop around the scalar pieces it shares with
+``rosenbrock_w`` (:func:`sim_core.half_car_kernel.loaded_wheel`, ``rails_at``, inlined):
+compiling the loop, not just the right-hand side, is what makes the run several hundred times
+faster than real time, and this form measured faster than calling the kernel's array functions
+(:func:`sim_core.half_car_kernel.rhs`: ≈ 0.37 against ≈ 0.56 µs per evaluation here). The explicit step is bounded by stability near 1 ms (the
 undamped Hertz vertical mode of the wheelsets, |λ| ≈ 1670 1/s at ≈ 266 Hz, and the spin-creep
 decay, ≈ 1930 1/s at 30 m/s); with a 1e-9 tolerance on the rates as well it falls to ≈ 0.6 ms,
 because the tiny vertical vibration is then resolved (:func:`~sim_core.half_car.state_atol`).
