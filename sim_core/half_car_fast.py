@@ -36,7 +36,7 @@ lives in a wheelset's contact (at 30 m/s: spin creep λ ≈ -1930 1/s, undamped 
 85 1/s), so the Rosenbrock–W method takes W block-diagonal, one block per wheelset
 (:mod:`sim_core.integrate_rosw`, :mod:`sim_core.half_car_kernel`). It is then limited by
 accuracy, not stability, but on this case by the contact-point jumps of the table the wheels
-cross four times per period (DOPRI5 here: 20 338 steps at any tolerance, 7e-8 m; ROS34PW2:
+cross four times per period (DOPRI5 here: ≈ 20 340 steps at any tolerance, 6e-8 m; ROS34PW2:
 17 000 steps and 6e-8 m at the same tolerances, 8 400 steps and 5e-7 m at five times them).
 Its step costs ≈ 2× a DOPRI5 step (four right-hand sides, Jacobian blocks every
 ``JACOBIAN_EVERY`` steps, small LU solves), so at the default tolerances DOPRI5 is faster and
@@ -44,9 +44,10 @@ stays the default: ROS34PW2 gains ≈ 1.2× at 5e-7 m on this case; on a track t
 contact on the tread (0.5 mm alignment) it is ≈ 1.9× faster at the default tolerances (5 900
 against 22 800 steps over 20 s, both within 8e-8 m of the reference); at loose tolerances it
 grows a rounding-seeded instability faster (tests/vmv/test_half_car_run.py).
-Neither reaches issue 17's 1000× with a 1e-6 m trajectory (bench: ≈ 500 simulated s per CPU s
-for ROS34PW2 at five times the tolerances, 5.0e-7 m from the reference over 10 s; ≈ 430 for
-DOPRI5, 6.8e-8 m), and the ROS34PW2 loop takes about a minute to compile (once: numba's cache).
+Neither reaches issue 17's 1000× with a 1e-6 m trajectory (bench on a quiet machine: ≈ 490-500
+simulated s per wall s for ROS34PW2 at five times the tolerances, 4.8e-7 m from the reference
+over 10 s; 410-460 for DOPRI5, 5.7e-8 m), and the ROS34PW2 loop takes up to a minute to compile
+(once: numba's cache).
 Not chosen: a smoothed (cubic-spline) table, measured: the steps hardly grew (the table's jumps
 are genuine) and the model moved by 4e-8 m. Not tried: a quasi-static wheelset, since the
 creep-damped lateral and yaw modes (≈ 720 1/s) carry the motion itself.
