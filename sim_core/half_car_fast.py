@@ -1,11 +1,17 @@
 """Compiled half-car run: the right-hand side of :mod:`sim_core.half_car` inside a Dormand–Prince loop.
 
+``method='dormand_prince'`` (the default) is this module's kernel; ``method='rosenbrock_w'``
+runs the linearly implicit ROS34PW2 of :mod:`sim_core.half_car_loops` instead, whose step is
+not held by the stiff contact modes (measurements and the reasons for the default below).
+
 One module-level ``@njit(cache=True)`` function, :func:`_integrate`, holds both the adaptive
 Dormand–Prince 5(4) integrator (FSAL, error per step e = h Σ (b_j - b*_j) k_j in the RMS norm
 scaled by atol + rtol max(|x|, |x_new|), PI step control as in Hairer's DOPRI5) and the
-right-hand side, written out inside the stage loop: numba's on-disk cache only works with both in
-one function, and compiling the loop, not just the right-hand side, is what makes the run several
-hundred times faster than real time. The explicit step is bounded by stability near 1 ms (the
+right-hand side, written out inside the stage loop around the scalar pieces it shares with
+``rosenbrock_w`` (:func:`sim_core.half_car_kernel.loaded_wheel`, ``rails_at``, inlined):
+compiling the loop, not just the right-hand side, is what makes the run several hundred times
+faster than real time, and this form measured faster than calling the kernel's array functions
+(:func:`sim_core.half_car_kernel.rhs`: ≈ 0.37 against ≈ 0.56 µs per evaluation here). The explicit step is bounded by stability near 1 ms (the
 undamped Hertz vertical mode of the wheelsets, |λ| ≈ 1670 1/s at ≈ 266 Hz, and the spin-creep
 decay, ≈ 1930 1/s at 30 m/s); with a 1e-9 tolerance on the rates as well it falls to ≈ 0.6 ms,
 because the tiny vertical vibration is then resolved (:func:`~sim_core.half_car.state_atol`).
@@ -22,6 +28,29 @@ whose step fails to give a finite state, stops cleanly with the reason, s and t;
 never returned, so no non-finite state leaves this module.
 
 The equations are those of :func:`sim_core.half_car.reference_rhs` (see its module docstring).
+
+Method choice, by measurement (``bench/half_car.py``, seed-002 case: 2 mm alignment at 20 m,
+30 m/s, DTU's RSGEO table; 20 s; errors against a run at rtol 1e-11 over 10 s). Every stiff mode
+lives in a wheelset's contact (at 30 m/s: spin creep λ ≈ -1930 1/s, undamped Hertz vertical
+≈ ±1670i, Hertz roll ≈ -80 ± 1510i, creep-damped lateral and yaw ≈ -720; all others below
+85 1/s), so the Rosenbrock–W method takes W block-diagonal, one block per wheelset
+(:mod:`sim_core.integrate_rosw`, :mod:`sim_core.half_car_kernel`). It is then limited by
+accuracy, not stability, but on this case by the contact-point jumps of the table the wheels
+cross four times per period (DOPRI5 here: ≈ 20 340 steps at any tolerance, 6e-8 m; ROS34PW2:
+17 000 steps and 6e-8 m at the same tolerances, 8 400 steps and 5e-7 m at five times them).
+Its step costs ≈ 2× a DOPRI5 step (four right-hand sides, Jacobian blocks every
+``JACOBIAN_EVERY`` steps, small LU solves), so at the default tolerances DOPRI5 is faster and
+stays the default: ROS34PW2 gains ≈ 1.2× at 5e-7 m on this case; on a track that keeps the
+contact on the tread (0.5 mm alignment) it is ≈ 1.9× faster at the default tolerances (5 900
+against 22 800 steps over 20 s, both within 8e-8 m of the reference); at loose tolerances it
+grows a rounding-seeded instability faster (tests/vmv/test_half_car_run.py).
+Neither reaches issue 17's 1000× with a 1e-6 m trajectory (bench on a quiet machine: ≈ 490-500
+simulated s per wall s for ROS34PW2 at five times the tolerances, 4.8e-7 m from the reference
+over 10 s; 410-460 for DOPRI5, 5.7e-8 m), and the ROS34PW2 loop takes up to a minute to compile
+(once: numba's cache).
+Not chosen: a smoothed (cubic-spline) table, measured: the steps hardly grew (the table's jumps
+are genuine) and the model moved by 4e-8 m. Not tried: a quasi-static wheelset, since the
+creep-damped lateral and yaw modes (≈ 720 1/s) carry the motion itself.
 """
 
 import math
@@ -31,9 +60,11 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from sim_core import half_car_kernel, half_car_loops
 from sim_core.errors import ParameterError
 from sim_core.half_car import (
     CREEP_LAWS,
+    N_DOF,
     N_STATE,
     STOP_REASONS,
     HalfCarModel,
@@ -45,7 +76,21 @@ from sim_core.half_car import (
 from sim_core.track import SinusoidalTrack
 from sim_core.validate import positive
 
-__all__ = ['simulate_fast', 'warm_up']
+# numba keys the cache of _integrate on this file only: a change of half_car_kernel (whose
+# loaded_wheel it inlines) must come with its new VERSION here (the check fails until it does).
+_KERNEL_VERSION = 5
+if half_car_kernel.VERSION != _KERNEL_VERSION:
+    raise ImportError(f'sim_core.half_car_fast: set _KERNEL_VERSION to {half_car_kernel.VERSION}')
+
+__all__ = ['JACOBIAN_EVERY', 'METHODS', 'simulate_fast', 'warm_up']
+
+#: Integrators of :func:`simulate_fast` (the first is the default).
+METHODS = ('dormand_prince', 'rosenbrock_w')
+#: Steps between refreshes of the wheelsets' Jacobian blocks of ``rosenbrock_w`` (and after a
+#: rejected step).
+JACOBIAN_EVERY = 8
+_WHEELSET_INDEX = half_car_kernel.wheelset_index()
+_WHEELSET_INDEX.flags.writeable = False
 
 Array = NDArray[np.float64]
 
@@ -114,12 +159,6 @@ def _integrate(
     law = int(par[4])
     wheelbase, climb_l, climb_r, nadal, nadal_window = par[5], par[6], par[7], par[8], par[9]
     lift_window = par[10]
-    amp_a, lam_a, ph_a, amp_g, lam_g, ph_g, run_in = (
-        trk[0], trk[1], trk[2], trk[3], trk[4], trk[5], trk[6],
-    )  # fmt: skip
-    two_pi = 2.0 * math.pi
-    tabulated = trk[7] != 0.0
-    n_rail = rails.shape[0]
     k = np.zeros((7, n_state))
     x = x0.copy()
     xs = np.zeros(n_state)
@@ -181,29 +220,7 @@ def _integrate(
                 qv[nz_row[e]] -= nz_val[e] * xs[nz_col[e]]
             for i in range(2):
                 s_i = s_lead - i * wheelbase
-                if tabulated:  # rails sampled on a uniform s grid
-                    pos_s = (s_i - rail_s0) * rail_inv_ds
-                    kr = math.floor(pos_s)
-                    if kr < 0:
-                        kr = 0
-                    elif kr > n_rail - 2:
-                        kr = n_rail - 2
-                    fr = min(max(pos_s - kr, 0.0), 1.0)
-                    y_left = rails[kr, 0] + fr * (rails[kr + 1, 0] - rails[kr, 0])
-                    y_right = rails[kr, 1] + fr * (rails[kr + 1, 1] - rails[kr, 1])
-                else:  # sinusoidal track with its run-in window (sim_core.track)
-                    w = 1.0
-                    if run_in > 0.0 and s_i < run_in:
-                        ratio = max(s_i / run_in, 0.0)
-                        w = 0.5 * (1.0 - math.cos(math.pi * ratio))
-                    align = 0.0
-                    if amp_a != 0.0:
-                        align = w * amp_a * math.sin(two_pi * s_i / lam_a + ph_a)
-                    gauge = 0.0
-                    if amp_g != 0.0:
-                        gauge = w * amp_g * math.sin(two_pi * s_i / lam_g + ph_g)
-                    y_left = align + 0.5 * gauge
-                    y_right = align - 0.5 * gauge
+                y_left, y_right = half_car_kernel.rails_at(s_i, trk, rails, rail_s0, rail_inv_ds)
                 b4 = 4 * i
                 y, z, phi, psi = xs[b4], xs[b4 + 1], xs[b4 + 2], xs[b4 + 3]
                 yd, zd = xs[ndof + b4], xs[ndof + b4 + 1]
@@ -243,76 +260,16 @@ def _integrate(
                     fz_w = 0.0
                     nrm = 0.0
                     if approach > 0.0:
-                        n0 = row[5]
-                        ratio_n = approach / row[6]
-                        nrm = n0 * ratio_n * math.sqrt(ratio_n)
-                        scl = math.sqrt(ratio_n)  # (N/N0)^(1/3) = (q/q0)^(1/2)
-                        sa = row[7] * scl
-                        sb = row[8] * scl
-                        xi_x = (v + psi * yd + rad * (psi * phid - omega) - sg * arm * psid) / v
-                        xi_y = (
-                            (yd - v * psi + phi * zd + rad * phid) * cosd
-                            + sg * (zd + sg * arm * phid - phi * yd) * sind
-                        ) / v
-                        spin = (-sg * (omega - psi * phid) * sind + psid * cosd) / v
-                        gab = g_mod * sa * sb
-                        fxl = -gab * row[9] * xi_x
-                        fyl = -gab * (row[10] * xi_y + math.sqrt(sa * sb) * row[11] * spin)
-                        mun = mu * nrm
-                        fx = 0.0
-                        fy = 0.0
-                        if law == 0:
-                            fl = math.sqrt(fxl * fxl + fyl * fyl)
-                            if fl > 0.0:
-                                uu = fl / mun
-                                if uu < 3.0:
-                                    sat = mun * (uu - uu * uu / 3.0 + uu * uu * uu / 27.0)
-                                else:
-                                    sat = mun
-                                fx = fxl * sat / fl
-                                fy = fyl * sat / fl
-                        else:
-                            xi_yc = xi_y + spin * sa
-                            if abs(xi_yc) <= abs(xi_y):
-                                xi_yc = xi_y
-                            s_c = math.sqrt(xi_x * xi_x + xi_yc * xi_yc)
-                            if s_c > 0.0:
-                                s_abs = math.sqrt(xi_x * xi_x + xi_y * xi_y)
-                                c_jj = 0.0
-                                if s_abs > 0.0:
-                                    c_jj = math.sqrt(
-                                        (row[9] * xi_x / s_abs) ** 2
-                                        + (row[10] * xi_y / s_abs) ** 2
-                                    )
-                                eps = 0.25 * g_mod * math.pi * sa * sb * c_jj * s_c / mun
-                                total = (
-                                    2.0
-                                    * mun
-                                    / math.pi
-                                    * (eps / (1.0 + eps * eps) + math.atan(eps))
-                                )
-                                k_s = 1.0 + 6.3 * (1.0 - math.exp(-sa / sb))
-                                eps_m = (
-                                    8.0 / 3.0 * g_mod * sb * math.sqrt(sa * sb) / mun
-                                    * row[11] * s_c / k_s
-                                )  # fmt: skip
-                                dl = (eps_m * eps_m - 1.0) / (eps_m * eps_m + 1.0)
-                                k_m = abs(eps_m) * (dl**3 / 3.0 - dl * dl / 2.0 + 1.0 / 6.0) - (
-                                    math.sqrt((1.0 - dl * dl) ** 3) / 3.0
-                                )
-                                f_spin = -9.0 / 16.0 * sa * mun * k_m * k_s * spin / s_c
-                                fx = -total * xi_x / s_c
-                                fy = -(total * xi_y / s_c + f_spin)
-                        cosa = cosd * cos_phi - sg * sind * sin_phi  # cos(δ ± φ)
-                        sina = sind * cos_phi + sg * cosd * sin_phi  # sin(δ ± φ)
-                        force_x = fx - fy * psi * cosd
-                        fy_w = fx * psi + fy * cosa - sg * nrm * sina
-                        fz_w = sg * fy * sina + nrm * cosa
+                        fy_w, fz_w, roll_w, yaw_w, spin_w, nrm = half_car_kernel.loaded_wheel(
+                            sg, approach, rad, arm, cosd, sind, row[5], row[6], row[7], row[8],
+                            row[9], row[10], row[11], phi, psi, yd, zd, phid, psid, v, omega,
+                            cos_phi, sin_phi, law, g_mod, mu,
+                        )  # fmt: skip
                         tot_y += fy_w
                         tot_z += fz_w
-                        tot_roll += sg * arm * fz_w + rad * fy_w
-                        tot_yaw += -sg * arm * (force_x + fy_w * psi)
-                        tot_spin += -rad * (force_x + fy_w * psi)
+                        tot_roll += roll_w
+                        tot_yaw += yaw_w
+                        tot_spin += spin_w
                     if stage == 6:
                         diag[i, side, 0] = u
                         diag[i, side, 1] = approach
@@ -473,6 +430,15 @@ def _kernel_arguments(
     return par, trk, rails, s0
 
 
+def _row_times(n: int, spacing_m: float, speed_m_s: float, accel_m_s2: float) -> Array:
+    """Times of the first n rows (s = k spacing_m)."""
+    s_m = np.arange(n, dtype=np.float64) * spacing_m
+    if accel_m_s2 == 0.0:
+        return np.asarray(s_m / speed_m_s, dtype=np.float64)
+    root = np.sqrt(speed_m_s**2 + 2 * accel_m_s2 * s_m)
+    return np.asarray((root - speed_m_s) / accel_m_s2, dtype=np.float64)
+
+
 def simulate_fast(
     model: HalfCarModel,
     track: RailTrack,
@@ -487,6 +453,7 @@ def simulate_fast(
     max_step_s: float = 5e-3,
     max_steps: int = 50_000_000,
     track_spacing_m: float = 0.05,
+    method: str = 'dormand_prince',
 ) -> HalfCarRun:
     """Compiled run of the half car; same arguments and result as
     :func:`~sim_core.half_car.simulate_reference`, plus the Nadal derailment event.
@@ -495,8 +462,12 @@ def simulate_fast(
     leading wheelset starts at s = 0; rows every ``spacing_m`` up to ``distance_m`` or the event.
     A :class:`~sim_core.track.SinusoidalTrack` is evaluated exactly in the kernel; any other
     track (random, measured, isolated defects: anything with ``sample(s)``) is sampled every
-    ``track_spacing_m`` and interpolated linearly.
+    ``track_spacing_m`` and interpolated linearly. ``method`` is one of :data:`METHODS` (see
+    the module docstring); with ``rosenbrock_w`` a refresh of the Jacobian blocks counts as 16
+    ``evaluations``.
     """
+    if method not in METHODS:
+        raise ParameterError(f'method must be one of {METHODS}, got {method!r}')
     x, duration = validate_run(model, x0, speed_m_s, distance_m, spacing_m, accel_m_s2)
     positive('rtol', rtol)
     tolerance = state_atol() if atol is None else atol
@@ -509,31 +480,45 @@ def simulate_fast(
     c = model.contact
     n_out = math.floor(distance_m / spacing_m + 1e-9) + 1
     out = np.zeros((n_out, N_STATE))
-    loads = np.zeros((n_out, 2, 2, 3))
     stacked = np.hstack([model.stiffness, model.damping])
     nz_row, nz_col = np.nonzero(stacked)
-    arguments = (
-        x, model.mass, nz_row.astype(np.int64), nz_col.astype(np.int64),
-        stacked[nz_row, nz_col].copy(), model.static_load,
-        np.stack([c.left, c.right]), c.u0_m, 1.0 / c.step_m, par, trk, float(speed_m_s),
-        float(accel_m_s2), duration, float(spacing_m), out, float(rtol), atol_vector,
-        float(max_step_s), int(max_steps), _A, _C, _E, _P, rails, rail_s0,
-        1.0 / track_spacing_m, loads,
-    )  # fmt: skip
-    written, reason, t_stop, s_stop, steps, nfev = _integrate(*arguments, 0)
-    states = out[:written]
-    good = int(np.argmin(np.all(np.isfinite(states), axis=1))) if written else 0
-    if written and not np.all(np.isfinite(states)):
-        states = states[:good]
-    if states.shape[0]:
-        _integrate(*arguments, states.shape[0])  # wheel loads at the rows
-    loads = loads[: states.shape[0]]
-    s_m = np.arange(states.shape[0], dtype=np.float64) * spacing_m
-    if accel_m_s2 == 0.0:
-        t_s = np.asarray(s_m / speed_m_s, dtype=np.float64)
+    if method == 'rosenbrock_w':
+        bundle = (
+            model.mass, np.searchsorted(nz_row, np.arange(N_DOF + 1)).astype(np.int64),
+            nz_col.astype(np.int64), stacked[nz_row, nz_col].copy(), model.static_load,
+            model.stiffness, model.damping, np.stack([c.left, c.right]), c.u0_m,
+            1.0 / c.step_m, par, trk, float(speed_m_s), float(accel_m_s2), rails, rail_s0,
+            1.0 / track_spacing_m,
+        )  # fmt: skip
+        written, reason, t_stop, s_stop, steps, nfev = half_car_loops.integrate_rosw_run(
+            x, bundle, duration, float(spacing_m), out, float(rtol), atol_vector,
+            float(max_step_s), int(max_steps), _WHEELSET_INDEX, JACOBIAN_EVERY,
+        )  # fmt: skip
+        states = out[:written]
+        loads = np.zeros((written, 2, 2, 3))
+        if written:
+            t_rows = _row_times(written, spacing_m, speed_m_s, accel_m_s2)
+            half_car_loops.row_loads(states, t_rows, bundle, loads)
     else:
-        root = np.sqrt(speed_m_s**2 + 2 * accel_m_s2 * s_m)
-        t_s = np.asarray((root - speed_m_s) / accel_m_s2, dtype=np.float64)
+        loads = np.zeros((n_out, 2, 2, 3))
+        arguments = (
+            x, model.mass, nz_row.astype(np.int64), nz_col.astype(np.int64),
+            stacked[nz_row, nz_col].copy(), model.static_load,
+            np.stack([c.left, c.right]), c.u0_m, 1.0 / c.step_m, par, trk, float(speed_m_s),
+            float(accel_m_s2), duration, float(spacing_m), out, float(rtol), atol_vector,
+            float(max_step_s), int(max_steps), _A, _C, _E, _P, rails, rail_s0,
+            1.0 / track_spacing_m, loads,
+        )  # fmt: skip
+        written, reason, t_stop, s_stop, steps, nfev = _integrate(*arguments, 0)
+        states = out[:written]
+        good = int(np.argmin(np.all(np.isfinite(states), axis=1))) if written else 0
+        if written and not np.all(np.isfinite(states)):
+            states = states[:good]
+        if states.shape[0]:
+            _integrate(*arguments, states.shape[0])  # wheel loads at the rows
+        loads = loads[: states.shape[0]]
+    s_m = np.arange(states.shape[0], dtype=np.float64) * spacing_m
+    t_s = _row_times(states.shape[0], spacing_m, speed_m_s, accel_m_s2)
     name = STOP_REASONS[reason]
     messages = {
         'completed': 'reached the end of the run',
@@ -552,11 +537,11 @@ def simulate_fast(
     )  # fmt: skip
 
 
-def warm_up(model: HalfCarModel, x0: Array) -> float:
-    """Compile (or load from numba's cache) the kernel with a tiny run; returns seconds taken."""
+def warm_up(model: HalfCarModel, x0: Array, method: str = 'dormand_prince') -> float:
+    """Compile (or load from numba's cache) a method's loop with a tiny run; returns seconds."""
     start = time.perf_counter()
     simulate_fast(
         model, SinusoidalTrack(alignment_amplitude_m=0.0), speed_m_s=30.0, distance_m=0.05,
-        x0=x0, spacing_m=0.05,
+        x0=x0, spacing_m=0.05, method=method,
     )  # fmt: skip
     return time.perf_counter() - start
