@@ -44,7 +44,6 @@ from inverse.shaping import GERMAN_LOW_A, german_alignment_psd
 __all__ = [
     'TrustRule',
     'nis_windows',
-    'optimal_error_rms',
     'optimal_error_spectrum',
     'unexplained_fraction',
     'unobservable_fraction',
@@ -176,22 +175,6 @@ def optimal_error_spectrum(
     noise = np.asarray(noise_std, dtype=np.float64) ** 2 * spacing_m / np.pi
     information = np.sum(np.abs(response[inside]) ** 2 / noise, axis=1)
     return prior, information, float(omega[1] - omega[0])
-
-
-def optimal_error_rms(
-    response: NDArray[np.complex128],
-    omega_rad_m: Array,
-    noise_std: tuple[float, float],
-    spacing_m: float,
-    band: tuple[float, float] = BANDS['D1'],
-    spectrum_a: float = GERMAN_LOW_A,
-) -> float:
-    """e_band [m]: RMS error of the best linear estimate of the alignment in ``band`` under the
-    prior ``spectrum_a`` (module docstring, indicator 3)."""
-    prior, information, step = optimal_error_spectrum(
-        response, omega_rad_m, noise_std, spacing_m, band, spectrum_a
-    )
-    return float(np.sqrt(np.sum(prior / (1.0 + prior * information)) * step))
 
 
 def unobservable_fraction(

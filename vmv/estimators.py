@@ -299,8 +299,16 @@ def batch_estimate(
         return _replay(
             streaming_estimator(scenario, 'kalman'), scenario, lateral_m, yaw_rad, vertical_m
         )
-    if method == 'kalman_rts':
-        result = kalman_smooth(_kalman_params(scenario, 0), lateral_m, yaw_rad)
+    if method in ('kalman_rts', 'kalman_full'):
+        if method == 'kalman_rts':
+            result: Any = kalman_smooth(_kalman_params(scenario, 0), lateral_m, yaw_rad)
+        else:
+            state_space = StateSpaceKalmanParams.from_parts(
+                vehicle=state_space_vehicle(scenario),
+                spacing_m=scenario.estimator_params('kinematic').spacing_m,
+                sensor=scenario.sensor,
+            )
+            result = state_space_smooth(state_space, lateral_m, yaw_rad)
         _, level = estimate_batch(
             scenario.estimator_params('kinematic'), lateral_m, yaw_rad, vertical_m
         )
@@ -309,22 +317,6 @@ def batch_estimate(
             level_m=level,
             alignment_std_m=result.alignment_std_m,
             nis=result.nis,
-        )
-    if method == 'kalman_full':
-        state_space = StateSpaceKalmanParams.from_parts(
-            vehicle=state_space_vehicle(scenario),
-            spacing_m=scenario.estimator_params('kinematic').spacing_m,
-            sensor=scenario.sensor,
-        )
-        full = state_space_smooth(state_space, lateral_m, yaw_rad)
-        _, level = estimate_batch(
-            scenario.estimator_params('kinematic'), lateral_m, yaw_rad, vertical_m
-        )
-        return BatchEstimate(
-            alignment_m=full.alignment_m,
-            level_m=level,
-            alignment_std_m=full.alignment_std_m,
-            nis=full.nis,
         )
     raise EstimatorError(f'unknown estimator {method!r}; known: {METHOD_NAMES}')
 

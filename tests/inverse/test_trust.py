@@ -12,7 +12,6 @@ from inverse.shaping import german_alignment_psd, sum_of_cosines
 from inverse.trust import (
     TrustRule,
     nis_windows,
-    optimal_error_rms,
     optimal_error_spectrum,
     unexplained_fraction,
     unobservable_fraction,
@@ -44,23 +43,24 @@ def test_a_scaled_estimate_leaves_the_missing_fraction_unexplained(scale: float)
     assert fractions == pytest.approx(abs(1.0 - scale), abs=1e-9)
 
 
+def _best_error_rms(response: np.ndarray, omega: np.ndarray, noise: tuple[float, float]) -> float:
+    prior, information, step = optimal_error_spectrum(response, omega, noise, SPACING)
+    return float(np.sqrt(np.sum(prior / (1.0 + prior * information)) * step))
+
+
 def test_the_best_error_is_the_prior_without_response_and_the_noise_with_a_strong_one() -> None:
     omega = 2.0 * math.pi * np.fft.rfftfreq(40_000, SPACING)  # fine grid for the integral
     shortest, longest = BANDS['D1']
     band = (2.0 * math.pi / longest, 2.0 * math.pi / shortest)
     prior_rms = math.sqrt(quad(german_alignment_psd, *band)[0])
     silent = np.zeros((omega.size, 2), dtype=np.complex128)
-    assert optimal_error_rms(silent, omega, (1e-4, 1e-5), SPACING) == pytest.approx(
-        prior_rms, rel=2e-3
-    )
+    assert _best_error_rms(silent, omega, (1e-4, 1e-5)) == pytest.approx(prior_rms, rel=2e-3)
     # |H|² / N ≫ 1/S_a: the error spectrum is N / |H|² (lateral channel only, H_y = 1)
     strong = np.zeros((omega.size, 2), dtype=np.complex128)
     strong[:, 0] = 1.0
     sigma = 1e-6
     noise_rms = sigma * math.sqrt(SPACING / math.pi * (band[1] - band[0]))
-    assert optimal_error_rms(strong, omega, (sigma, 1.0), SPACING) == pytest.approx(
-        noise_rms, rel=2e-3
-    )
+    assert _best_error_rms(strong, omega, (sigma, 1.0)) == pytest.approx(noise_rms, rel=2e-3)
 
 
 def test_unobservable_fraction_runs_from_one_without_information_to_zero_with_much() -> None:
