@@ -17,6 +17,10 @@ onto the equilibrium (amplitude below ``collapse_amplitude_m``) is the fold, the
 critical speed v_N. The ramp is quasi-static when the deceleration is small against the decay
 rate of the hunting near the fold; halve ``ramp_m_s2`` to check.
 
+Both vehicles, the half car (:mod:`sim_core.half_car`) and the full car (:mod:`sim_core.full_car`,
+whose lateral modes come from the antisymmetric block of A: :func:`lateral_states`), go through
+the same functions; each is integrated by its own compiled run.
+
 References: True & Kaas-Petersen (1983), *A bifurcation analysis of nonlinear oscillations in
 railway vehicles*, VSD 12 suppl.; True & Christiansen (seed 002); REFERENCE.md §4.
 """
@@ -27,9 +31,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from sim_core import full_car, full_car_fast, half_car, half_car_fast
 from sim_core.errors import ParameterError
-from sim_core.half_car import N_STATE, HalfCarModel, reference_rhs, static_equilibrium
-from sim_core.half_car_fast import simulate_fast
+from sim_core.full_car import FullCarModel
+from sim_core.half_car import HalfCarModel, HalfCarRun, RailTrack
 from sim_core.track import SinusoidalTrack
 from sim_core.validate import positive
 
@@ -38,6 +43,7 @@ __all__ = [
     'StabilityResult',
     'analyse_stability',
     'hunting_branch',
+    'lateral_states',
     'least_damped_mode',
     'linear_critical_speed',
     'linearise',
@@ -45,21 +51,60 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
+Vehicle = HalfCarModel | FullCarModel
 _STRAIGHT = SinusoidalTrack(alignment_amplitude_m=0.0, gauge_amplitude_m=0.0)
 
 
-def linearise(model: HalfCarModel, speed_m_s: float) -> tuple[Array, Array]:
-    """(A (30, 30), x_eq (30,)): the Jacobian of the right-hand side at the static equilibrium."""
-    x_eq = static_equilibrium(model, speed_m_s)
-    A = np.zeros((N_STATE, N_STATE))
+def _equilibrium(model: Vehicle, speed_m_s: float) -> Array:
+    if isinstance(model, FullCarModel):
+        return full_car.static_equilibrium(model, speed_m_s)
+    return half_car.static_equilibrium(model, speed_m_s)
+
+
+def _rhs(model: Vehicle, x: Array, speed_m_s: float) -> Array:
+    if isinstance(model, FullCarModel):
+        return full_car.reference_rhs(model, x, 0.0, speed_m_s, 0.0, _STRAIGHT)
+    return half_car.reference_rhs(model, x, 0.0, speed_m_s, 0.0, _STRAIGHT)
+
+
+def _simulate(model: Vehicle, track: RailTrack, **kwargs: object) -> HalfCarRun:
+    if isinstance(model, FullCarModel):
+        return full_car_fast.simulate_fast(model, track, **kwargs)  # type: ignore[arg-type]
+    return half_car_fast.simulate_fast(model, track, **kwargs)  # type: ignore[arg-type]
+
+
+def lateral_states(model: Vehicle) -> Array | None:
+    """Indices of the states antisymmetric under the left–right mirror (lateral, roll, yaw and
+    their rates) for the full car, whose lateral modes are then taken from that block of A (on
+    straight track they decouple exactly from the vertical, pitch and spin ones; the undamped
+    frame-pitch mode at ≈ 7.9 Hz would otherwise sit at Re λ = 0 in the band); None for the half
+    car (the whole A)."""
+    if not isinstance(model, FullCarModel):
+        return None
+    names = full_car.STATE_NAMES
+    keep = ('/lateral', '/roll', '/yaw')
+    return np.array([k for k, n in enumerate(names) if n.removesuffix('_rate').endswith(keep)])
+
+
+def linearise(model: Vehicle, speed_m_s: float) -> tuple[Array, Array]:
+    """(A (n, n), x_eq (n,)): the Jacobian of the right-hand side at the static equilibrium."""
+    x_eq = _equilibrium(model, speed_m_s)
+    n_state = x_eq.size
+    A = np.zeros((n_state, n_state))
     step = 1e-7
-    for j in range(N_STATE):
-        dx = np.zeros(N_STATE)
+    for j in range(n_state):
+        dx = np.zeros(n_state)
         dx[j] = step
-        plus = reference_rhs(model, x_eq + dx, 0.0, speed_m_s, 0.0, _STRAIGHT)
-        minus = reference_rhs(model, x_eq - dx, 0.0, speed_m_s, 0.0, _STRAIGHT)
+        plus = _rhs(model, x_eq + dx, speed_m_s)
+        minus = _rhs(model, x_eq - dx, speed_m_s)
         A[:, j] = (plus - minus) / (2.0 * step)
     return A, x_eq
+
+
+def _lateral_mode(model: Vehicle, speed_m_s: float) -> tuple[float, float]:
+    A = linearise(model, speed_m_s)[0]
+    keep = lateral_states(model)
+    return least_damped_mode(A if keep is None else A[np.ix_(keep, keep)])
 
 
 def least_damped_mode(A: Array, band_hz: tuple[float, float] = (0.1, 30.0)) -> tuple[float, float]:
@@ -75,7 +120,7 @@ def least_damped_mode(A: Array, band_hz: tuple[float, float] = (0.1, 30.0)) -> t
 
 
 def linear_critical_speed(
-    model: HalfCarModel,
+    model: Vehicle,
     speeds_m_s: Array,
     *,
     tol_m_s: float = 0.05,
@@ -88,7 +133,7 @@ def linear_critical_speed(
     speeds = np.asarray(speeds_m_s, dtype=np.float64)
     if speeds.ndim != 1 or speeds.size < 2 or np.any(np.diff(speeds) <= 0) or speeds[0] <= 0:
         raise ParameterError('speeds_m_s must be an increasing array of > 0 speeds, n >= 2')
-    modes = [least_damped_mode(linearise(model, float(v))[0]) for v in speeds]
+    modes = [_lateral_mode(model, float(v)) for v in speeds]
     growth = np.array([g for g, _ in modes])
     frequency = np.array([f for _, f in modes])
     unstable = np.flatnonzero(growth > 0.0)
@@ -101,7 +146,7 @@ def linear_critical_speed(
     f_high = float(frequency[k])
     while high - low > tol_m_s:
         mid = 0.5 * (low + high)
-        g, f = least_damped_mode(linearise(model, mid)[0])
+        g, f = _lateral_mode(model, mid)
         if g > 0.0:
             high, f_high = mid, f
         else:
@@ -136,16 +181,18 @@ def _amplitudes(run_speed: Array, lateral: Array, rows: int) -> tuple[Array, Arr
     return v.mean(axis=1), 0.5 * (y.max(axis=1) - y.min(axis=1))
 
 
-def _kicked(model: HalfCarModel, x: Array, kick_m: float) -> Array:
+def _kicked(model: Vehicle, x: Array, kick_m: float) -> Array:
     """x with wheelsets and frame moved ``kick_m`` to the left, the wheelsets set on their rails.
 
     Each wheelset's z and φ are chosen so that both wheels have their static approach q0 at the
     new displacement: z ± φ a_w = h_w + (p_w - q0_w)/cos δ_w (module half_car's contact law).
     """
     out = x.copy()
-    out[[0, 4, 8]] += kick_m
+    wheelsets = 4 if isinstance(model, FullCarModel) else 2
+    frames = [16, 21] if isinstance(model, FullCarModel) else [8]
+    out[[*range(0, 4 * wheelsets, 4), *frames]] += kick_m
     c = model.contact
-    for i in range(2):
+    for i in range(wheelsets):
         y = out[4 * i]
         left, right = c.row('left', y), c.row('right', y)
         # columns: 2 arm, 3 height, 4 offset, 6 q0, 12 cos δ (CONTACT_COLUMNS)
@@ -170,7 +217,7 @@ def validate_ramp(start_speed_m_s: float, ramp_m_s2: float, end_speed_m_s: float
 
 
 def hunting_branch(
-    model: HalfCarModel,
+    model: Vehicle,
     start_speed_m_s: float,
     *,
     end_speed_m_s: float = 10.0,
@@ -195,10 +242,8 @@ def hunting_branch(
     """
     v0 = validate_ramp(start_speed_m_s, ramp_m_s2, end_speed_m_s)
     clearance = min(model.contact.climb_left_m, -model.contact.climb_right_m)
-    x = _kicked(
-        model, static_equilibrium(model, v0), 0.75 * clearance if kick_m is None else kick_m
-    )
-    settle = simulate_fast(
+    x = _kicked(model, _equilibrium(model, v0), 0.75 * clearance if kick_m is None else kick_m)
+    settle = _simulate(
         model,
         _STRAIGHT,
         speed_m_s=v0,
@@ -214,7 +259,7 @@ def hunting_branch(
             start_speed_m_s=v0, stop_reason=settle.stop_reason,
         )  # fmt: skip
     distance = (end_speed_m_s**2 - v0**2) / (2.0 * ramp_m_s2)
-    ramp = simulate_fast(
+    ramp = _simulate(
         model,
         _STRAIGHT,
         speed_m_s=v0,
@@ -248,7 +293,7 @@ def hunting_branch(
 
 
 def _refine_fold(
-    model: HalfCarModel,
+    model: Vehicle,
     speeds: Array,
     states: Array,
     estimate: float,
@@ -270,7 +315,7 @@ def _refine_fold(
     x_hunt = states[start]
 
     def persists(speed: float) -> bool:
-        run = simulate_fast(
+        run = _simulate(
             model, _STRAIGHT, speed_m_s=speed, distance_m=speed * hold_s, x0=x_hunt,
             spacing_m=spacing_m, rtol=rtol, atol=atol,
         )  # fmt: skip
@@ -310,7 +355,7 @@ class StabilityResult:
 
 
 def analyse_stability(
-    model: HalfCarModel,
+    model: Vehicle,
     *,
     speeds_m_s: Array | None = None,
     ramp_m_s2: float = -0.5,
