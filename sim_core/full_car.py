@@ -26,8 +26,12 @@ moves by (-ψ y + χ z, ψ x - φ z, φ y - χ x); each linear element adds k J�
   enters), frame point at its CoG height.
 
 Q0 holds gravity and the preloads: frames and car balance at q = 0 and each wheelset carries
-(m_car/4 + m_frame/2 + m_wheelset) g, the static wheel load of the half car. As in the half car the
-geometric stiffness of the preloaded springs and the pendulum terms are neglected.
+(m_car/4 + m_frame/2 + m_wheelset) g, the static wheel load of the half car. Unlike the half car,
+the full car keeps the pendulum terms of the preloaded vertical springs (as DYTSI does): a
+vertical preload F_z at a body point at height z above the CoG turns with the body, so a roll φ
+(pitch χ) adds the moment -z F_z φ (-z F_z χ), i.e. K gains z F_z on the roll (pitch) diagonal.
+The car rests on its secondary springs at v4 below its CoG (-m_car g v4, destabilising); the frame
+carries them at v1 + v2 above its CoG and rests on its primary springs at v1 above it.
 
 References: Bigoni, DYTSI, CooperriderOrthogonalModel.cpp (LGPL-3; element positions only);
 True & Christiansen (seed 002); REFERENCE.md §4; PEERS.md.
@@ -62,6 +66,7 @@ __all__ = [
     'STATE_NAMES',
     'FullCarModel',
     'FullCarParams',
+    'gyroscopic_coefficients',
     'reference_rhs',
     'simulate_reference',
     'state_atol',
@@ -104,7 +109,15 @@ class FullCarParams:
     :class:`~sim_core.half_car.HalfCarParams` and default to the same values, except the shear
     modulus, DYTSI's 1.44e11 Pa (:data:`DYTSI_SHEAR_MODULUS_PA`). Car body 44 388 kg, roll
     2.80e5, pitch and yaw 5.0e5 kg m² (DYTSI's CooperriderOrthogonalModel); frame pitch 6780 kg m²;
-    bogie centres at ±7.5 m (DYTSI's u1).
+    bogie centres at ±7.5 m (DYTSI's u1). Seats of the preloaded vertical springs (pendulum terms,
+    module docstring): the car's secondary seats ``car_spring_seat_depth_m`` below the car CoG
+    (DYTSI's v4), the frame's ``frame_secondary_seat_height_m`` (v1 + v2) and
+    ``frame_primary_seat_height_m`` (v1) above the frame CoG.
+
+    ``dytsi_wheelset_moments`` reproduces two choices of DYTSI's WheelSetComponent, for the
+    comparison only: no roll moment r F_y of the lateral contact forces, and the gyroscopic
+    moments of Euler's equations in body axes, (I_y - I_z) Ω ψ̇ in roll and (I_x - I_y) Ω φ̇ in
+    yaw, instead of those of the non-spinning frame, +I_y Ω ψ̇ and -I_y Ω φ̇ (the half car's).
     """
 
     wheelset_mass_kg: float = 1022.0
@@ -124,6 +137,9 @@ class FullCarParams:
     frame_cog_height_m: float = 0.0762
     car_cog_height_m: float = 1.5584
     secondary_height_m: float = 0.6584
+    car_spring_seat_depth_m: float = 0.3096
+    frame_secondary_seat_height_m: float = 0.9488
+    frame_primary_seat_height_m: float = 0.6488
     primary_lateral_stiffness_n_per_m: float = 1.823e6
     primary_longitudinal_stiffness_n_per_m: float = 3.646e6
     primary_vertical_stiffness_n_per_m: float = 3.646e6
@@ -142,10 +158,14 @@ class FullCarParams:
     poisson_ratio: float = 0.28
     gravity_m_s2: float = 9.81
     creep_law: str = 'shen_hedrick_elkins'
+    dytsi_wheelset_moments: bool = False
 
     def __post_init__(self) -> None:
         zero_allowed = {
             'secondary_height_m',
+            'car_spring_seat_depth_m',
+            'frame_secondary_seat_height_m',
+            'frame_primary_seat_height_m',
             'frame_cog_height_m',
             'primary_vertical_damping_n_s_per_m',
             'secondary_vertical_damping_n_s_per_m',
@@ -154,7 +174,7 @@ class FullCarParams:
         }
         for spec in fields(self):
             value = getattr(self, spec.name)
-            if spec.name == 'creep_law':
+            if spec.name in ('creep_law', 'dytsi_wheelset_moments'):
                 continue
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise ParameterError(f'{spec.name} must be a real number, got {value!r}')
@@ -284,6 +304,19 @@ def suspension_matrices(params: FullCarParams) -> tuple[Array, Array, Array, Arr
         p.car_pitch_inertia_kg_m2,
         p.car_yaw_inertia_kg_m2,
     ]
+    g = p.gravity_m_s2
+    secondary_load = 0.5 * p.car_mass_kg * g  # per bogie
+    primary_load = secondary_load + p.frame_mass_kg * g
+    pendulum = -p.car_spring_seat_depth_m * 2.0 * secondary_load
+    K[phic, phic] += pendulum
+    K[chic, chic] += pendulum
+    for b in range(2):
+        frame_term = (
+            p.frame_primary_seat_height_m * primary_load
+            - p.frame_secondary_seat_height_m * secondary_load
+        )
+        K[_FRAME0 + 5 * b + 2, _FRAME0 + 5 * b + 2] += frame_term
+        K[_FRAME0 + 5 * b + 3, _FRAME0 + 5 * b + 3] += frame_term
     mass = np.array(wheelset * N_WHEELSETS + frame * 2 + car)
     Q0 = np.zeros(N_DOF)
     Q0[1 : 4 * N_WHEELSETS : 4] = -2.0 * p.static_wheel_load_n
@@ -328,6 +361,16 @@ class FullCarModel:
         return out
 
 
+def gyroscopic_coefficients(p: FullCarParams) -> tuple[float, float]:
+    """Coefficients (roll per Ω ψ̇, yaw per Ω φ̇) of the wheelset's gyroscopic moments [kg m²]."""
+    if p.dytsi_wheelset_moments:
+        return (
+            p.wheelset_spin_inertia_kg_m2 - p.wheelset_yaw_inertia_kg_m2,
+            p.wheelset_roll_inertia_kg_m2 - p.wheelset_spin_inertia_kg_m2,
+        )
+    return p.wheelset_spin_inertia_kg_m2, -p.wheelset_spin_inertia_kg_m2
+
+
 def reference_rhs(
     model: FullCarModel,
     x: Array,
@@ -353,14 +396,16 @@ def reference_rhs(
             fx, fy, fz, roll, yaw, spin, n = wheel_forces(
                 contact_params, c, side, u, z, phi, psi, rates, omega, speed_m_s
             )
+            if p.dytsi_wheelset_moments:
+                roll -= float(c.row(side, u)[0]) * fy  # column 0: rolling radius
             total += (fx, fy, fz, roll, yaw, spin)
             if wheel_out is not None:
                 wheel_out[i, j] = ((-fy if side == 'left' else fy), fz, n)
-        gyro = p.wheelset_spin_inertia_kg_m2 * omega
+        gyro_roll, gyro_yaw = gyroscopic_coefficients(p)
         Q[4 * i] += total[1]
         Q[4 * i + 1] += total[2]
-        Q[4 * i + 2] += total[3] + gyro * rates[3]
-        Q[4 * i + 3] += total[4] - gyro * rates[2]
+        Q[4 * i + 2] += total[3] + gyro_roll * omega * rates[3]
+        Q[4 * i + 3] += total[4] + gyro_yaw * omega * rates[2]
         dbeta[i] = total[5] / p.wheelset_spin_inertia_kg_m2 - accel_m_s2 / c.nominal_radius_m
     return np.concatenate([qd, Q / model.mass, dbeta])
 

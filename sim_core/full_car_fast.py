@@ -24,6 +24,7 @@ from sim_core.full_car import (
     N_STATE,
     N_WHEELSETS,
     FullCarModel,
+    gyroscopic_coefficients,
     state_atol,
     validate_run,
 )
@@ -47,12 +48,14 @@ def _rhs(
 ) -> None:  # fmt: skip
     """dx/dt at (ts, xs) into ``dx``; per wheel (u, approach, Y, Q, N) into ``diag`` (4, 2, 5).
 
-    par = [r0, I_spin, G, μ]; offsets (4,) of the wheelsets behind the leading one.
+    par = [r0, I_spin, G, μ, gyroscopic roll and yaw coefficients, 1 to drop the roll moment r F_y
+    (:class:`~sim_core.full_car.FullCarParams` ``dytsi_wheelset_moments``)]; offsets (4,) of the wheelsets behind the leading one.
     """
     ndof = N_DOF
     n_tab = tabs.shape[1]
     n_rail = rails.shape[0]
-    r0, i_spin, g_mod, mu = par[0], par[1], par[2], par[3]
+    r0, i_spin, g_mod, mu, gyro_roll, gyro_yaw = par[0], par[1], par[2], par[3], par[4], par[5]
+    roll_arm = 0.0 if par[6] != 0.0 else 1.0
     s_lead = v0 * ts + 0.5 * acc * ts * ts
     v = v0 + acc * ts
     for r in range(ndof):
@@ -112,7 +115,7 @@ def _rhs(
                 fz_w = sg * fy * sina + nrm * cosa
                 tot_y += fy_w
                 tot_z += fz_w
-                tot_roll += sg * arm * fz_w + rad * fy_w
+                tot_roll += sg * arm * fz_w + roll_arm * rad * fy_w
                 tot_yaw += -sg * arm * (force_x + fy_w * psi)
                 tot_spin += -rad * (force_x + fy_w * psi)
             diag[i, side, 0] = u
@@ -120,11 +123,10 @@ def _rhs(
             diag[i, side, 2] = -sg * fy_w
             diag[i, side, 3] = fz_w
             diag[i, side, 4] = nrm
-        gyro = i_spin * omega
         qv[b4] += tot_y
         qv[b4 + 1] += tot_z
-        qv[b4 + 2] += tot_roll + gyro * psid
-        qv[b4 + 3] += tot_yaw - gyro * phid
+        qv[b4 + 2] += tot_roll + gyro_roll * omega * psid
+        qv[b4 + 3] += tot_yaw + gyro_yaw * omega * phid
         dx[2 * ndof + i] = tot_spin / i_spin - acc / r0
     for j in range(ndof):
         dx[j] = xs[ndof + j]
@@ -301,7 +303,7 @@ def simulate_fast(
     nz_row, nz_col = np.nonzero(stacked)
     par = np.array(
         [c.nominal_radius_m, p.wheelset_spin_inertia_kg_m2, p.shear_modulus_pa,
-         p.friction_coefficient]
+         p.friction_coefficient, *gyroscopic_coefficients(p), float(p.dytsi_wheelset_moments)]
     )  # fmt: skip
     limits = np.array([c.climb_left_m, c.climb_right_m, wheel_lift_window_m])
     written, reason, t_stop, s_stop, steps, nfev = _integrate(
