@@ -13,6 +13,7 @@ The compiled wheel law is Shen–Hedrick–Elkins only; the reference
 
 import math
 import time
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -33,7 +34,7 @@ from sim_core.half_car_fast import _A, _C, _E, _P
 from sim_core.track import SinusoidalTrack
 from sim_core.validate import positive
 
-__all__ = ['simulate_fast', 'warm_up']
+__all__ = ['compiled_rhs', 'simulate_fast', 'warm_up']
 
 Array = NDArray[np.float64]
 _FAST = {'nsz', 'arcp', 'contract', 'afn', 'reassoc'}  # fast-math keeping the finiteness checks
@@ -258,6 +259,55 @@ def _integrate(
     return written, reason, t, v0 * t + 0.5 * acc * t * t, steps, nfev
 
 
+def _kernel_inputs(
+    model: FullCarModel, track: RailTrack, s_start_m: float, distance_m: float, ds_m: float
+) -> tuple[tuple[Any, ...], Array, float]:
+    """(model arguments of the kernels, rails (n, 2) from s_start_m on, rail_s0 = that start
+    less ``s_start_m``: the kernels count s from the run's start)."""
+    p, c = model.params, model.contact
+    offsets = np.array(model.wheelset_offsets_m)
+    s0 = s_start_m - offsets[-1] - 1.0
+    n_rail = math.ceil((distance_m + offsets[-1] + 2.0) / ds_m) + 1
+    geometry = track.sample(np.asarray(s0 + ds_m * np.arange(n_rail)))
+    rails = np.column_stack([geometry.left_m, geometry.right_m]).astype(np.float64)
+    if not np.all(np.isfinite(rails)):
+        raise ParameterError('track: the rail geometry must be finite over the run')
+    stacked = np.hstack([model.stiffness, model.damping])
+    nz_row, nz_col = np.nonzero(stacked)
+    par = np.array(
+        [c.nominal_radius_m, p.wheelset_spin_inertia_kg_m2, p.shear_modulus_pa,
+         p.friction_coefficient, *gyroscopic_coefficients(p), float(p.dytsi_wheelset_moments)]
+    )  # fmt: skip
+    model_args = (
+        model.mass, nz_row.astype(np.int64), nz_col.astype(np.int64),
+        stacked[nz_row, nz_col].copy(), model.static_load, np.stack([c.left, c.right]),
+        c.u0_m, 1.0 / c.step_m, par, offsets,
+    )  # fmt: skip
+    return model_args, rails, s0 - s_start_m
+
+
+def compiled_rhs(
+    model: FullCarModel,
+    x: Array,
+    s_m: float,
+    speed_m_s: float,
+    accel_m_s2: float,
+    track: RailTrack | None = None,
+    ds_m: float = 0.05,
+) -> Array:
+    """dx/dt (66,) from the compiled right-hand side, with the arguments of
+    :func:`sim_core.full_car.reference_rhs` (for tests; runs use :func:`simulate_fast`)."""
+    rail_track = track if track is not None else SinusoidalTrack(alignment_amplitude_m=0.0)
+    model_args, rails, s0 = _kernel_inputs(model, rail_track, s_m, 1.0, ds_m)
+    dx = np.zeros(N_STATE)
+    _rhs(  # type: ignore[call-arg]
+        0.0, np.asarray(x, dtype=np.float64), dx, np.zeros((N_WHEELSETS, 2, 5)), *model_args,
+        float(speed_m_s), float(accel_m_s2), rails, s0, 1.0 / ds_m, np.zeros(N_DOF),
+        np.zeros(14),
+    )  # fmt: skip
+    return dx
+
+
 def simulate_fast(
     model: FullCarModel,
     track: RailTrack,
@@ -289,29 +339,15 @@ def simulate_fast(
     atol_vector = np.broadcast_to(np.asarray(tolerance, dtype=np.float64), (N_STATE,)).copy()
     if not np.all(np.isfinite(atol_vector) & (atol_vector > 0.0)):
         raise ParameterError(f'atol must be > 0 (a float or one value per state), got {atol!r}')
-    p, c = model.params, model.contact
-    offsets = np.array(model.wheelset_offsets_m)
-    s0 = -offsets[-1] - 1.0
-    n_rail = math.ceil((distance_m + 1.0 - s0) / track_spacing_m) + 1
-    geometry = track.sample(np.asarray(s0 + track_spacing_m * np.arange(n_rail)))
-    rails = np.column_stack([geometry.left_m, geometry.right_m]).astype(np.float64)
-    if not np.all(np.isfinite(rails)):
-        raise ParameterError('track: the rail geometry must be finite over the run')
     n_out = math.floor(distance_m / spacing_m + 1e-9) + 1
     out = np.zeros((n_out, N_STATE))
-    stacked = np.hstack([model.stiffness, model.damping])
-    nz_row, nz_col = np.nonzero(stacked)
-    par = np.array(
-        [c.nominal_radius_m, p.wheelset_spin_inertia_kg_m2, p.shear_modulus_pa,
-         p.friction_coefficient, *gyroscopic_coefficients(p), float(p.dytsi_wheelset_moments)]
-    )  # fmt: skip
+    model_args, rails, s0 = _kernel_inputs(model, track, 0.0, distance_m, track_spacing_m)
+    c = model.contact
     limits = np.array([c.climb_left_m, c.climb_right_m, wheel_lift_window_m])
-    written, reason, t_stop, s_stop, steps, nfev = _integrate(
-        x, model.mass, nz_row.astype(np.int64), nz_col.astype(np.int64),
-        stacked[nz_row, nz_col].copy(), model.static_load, np.stack([c.left, c.right]),
-        c.u0_m, 1.0 / c.step_m, par, offsets, limits, float(speed_m_s), float(accel_m_s2),
-        duration, float(spacing_m), out, float(rtol), atol_vector, float(max_step_s),
-        int(max_steps), _A, _C, _E, _P, rails, s0, 1.0 / track_spacing_m,
+    written, reason, t_stop, s_stop, steps, nfev = _integrate(  # type: ignore[call-arg]
+        x, *model_args, limits, float(speed_m_s), float(accel_m_s2), duration,
+        float(spacing_m), out, float(rtol), atol_vector, float(max_step_s), int(max_steps),
+        _A, _C, _E, _P, rails, s0, 1.0 / track_spacing_m,
     )  # fmt: skip
     states = out[:written]
     s_m = np.arange(written, dtype=np.float64) * spacing_m
