@@ -187,17 +187,18 @@ class FullCarParams:
                 f'bogie_semi_spacing_m must exceed half_wheelbase_m, got '
                 f'{self.bogie_semi_spacing_m!r} <= {self.half_wheelbase_m!r}'
             )
-        self.contact_params  # noqa: B018 -- validates the contact fields (HalfCarParams)
+        self.half_car_params  # noqa: B018 -- validates the contact fields (HalfCarParams)
 
     @property
-    def contact_params(self) -> HalfCarParams:
-        """The contact fields as :class:`~sim_core.half_car.HalfCarParams` (for its wheel law)."""
-        return HalfCarParams(
-            friction_coefficient=self.friction_coefficient,
-            shear_modulus_pa=self.shear_modulus_pa,
-            poisson_ratio=self.poisson_ratio,
-            creep_law=self.creep_law,
-        )
+    def half_car_params(self) -> HalfCarParams:
+        """One bogie under half the car body as :class:`~sim_core.half_car.HalfCarParams`: the
+        half car this full car corresponds to (same bogie, contact and wheel loads; half the car
+        mass and roll inertia). The full car's wheel law reads its contact fields."""
+        names = {spec.name for spec in fields(HalfCarParams)}
+        shared = {name: getattr(self, name) for name in names if hasattr(self, name)}
+        shared['car_mass_kg'] = 0.5 * self.car_mass_kg
+        shared['car_roll_inertia_kg_m2'] = 0.5 * self.car_roll_inertia_kg_m2
+        return HalfCarParams(**shared)
 
     @property
     def static_wheel_load_n(self) -> float:
@@ -325,8 +326,10 @@ def suspension_matrices(params: FullCarParams) -> tuple[Array, Array, Array, Arr
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)
 class FullCarModel:
-    """The full car assembled: parameters, contact (:class:`~sim_core.half_car.HalfCarContact`)
-    and the read-only suspension matrices of :func:`suspension_matrices`."""
+    """The full car assembled: parameters, contact (:class:`~sim_core.half_car.HalfCarContact`),
+    the read-only suspension matrices of :func:`suspension_matrices` and the corresponding half
+    car's parameters (:attr:`FullCarParams.half_car_params`, whose contact fields the wheel law
+    reads)."""
 
     params: FullCarParams
     contact: HalfCarContact
@@ -334,6 +337,7 @@ class FullCarModel:
     stiffness: Array
     damping: Array
     static_load: Array
+    half_car_params: HalfCarParams
 
     @classmethod
     def build(cls, params: FullCarParams, contact: HalfCarContact) -> 'FullCarModel':
@@ -343,8 +347,9 @@ class FullCarModel:
             array.flags.writeable = False
         mass, K, C, Q0 = arrays
         return cls(
-            params=params, contact=contact, mass=mass, stiffness=K, damping=C, static_load=Q0
-        )
+            params=params, contact=contact, mass=mass, stiffness=K, damping=C, static_load=Q0,
+            half_car_params=params.half_car_params,
+        )  # fmt: skip
 
     @property
     def wheelset_offsets_m(self) -> tuple[float, ...]:
@@ -383,7 +388,7 @@ def reference_rhs(
     """dx/dt of the full car (numpy reference), shape (66,); arguments as
     :func:`sim_core.half_car.reference_rhs`, ``wheel_out`` of shape (4, 2, 3)."""
     p, c = model.params, model.contact
-    contact_params = p.contact_params
+    contact_params = model.half_car_params
     q, qd, beta = x[:N_DOF], x[N_DOF : 2 * N_DOF], x[2 * N_DOF :]
     Q = model.static_load - model.stiffness @ q - model.damping @ qd
     dbeta = np.zeros(N_WHEELSETS)

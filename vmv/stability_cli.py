@@ -1,7 +1,9 @@
-"""`vmv stability` and `vmv half-car`: the seed-002 half car from a case file in config/cases/.
+"""`vmv stability` and `vmv half-car`: the seed-002 half car (or the full car) from a case file.
 
-A case file is a ROS 2 params file whose ``/**: ros__parameters:`` hold ``scenario`` (a name) and
-a ``half_car`` section::
+A case file (config/cases/) is a ROS 2 params file whose ``/**: ros__parameters:`` hold
+``scenario`` (a name) and a ``half_car`` section, or a ``full_car`` section with the same keys whose
+``vehicle`` holds fields of :class:`sim_core.full_car.FullCarParams` (DYTSI's full car: car body,
+two bogies, four wheelsets; config/cases/dytsi_full_car.yaml)::
 
     half_car:
       speed_m_s: 30.0            # run speed
@@ -36,18 +38,19 @@ from typing import Any
 import numpy as np
 import yaml
 
+from sim_core import full_car, full_car_fast, half_car, half_car_fast
 from sim_core.contact_geometry import build_contact_geometry
 from sim_core.contact_table import load_rsgeo_table
 from sim_core.errors import ContactError, ParameterError, ProfileError, SimulationError
+from sim_core.full_car import FullCarModel, FullCarParams
 from sim_core.half_car import (
     HalfCarContact,
     HalfCarModel,
     HalfCarParams,
+    HalfCarRun,
     contact_from_geometry,
     contact_from_rsgeo,
-    static_equilibrium,
 )
-from sim_core.half_car_fast import simulate_fast
 from sim_core.profiles import rail_60e1, wheel_s1002
 from sim_core.response import classify_response
 from sim_core.stability import analyse_stability
@@ -65,10 +68,12 @@ _TABLES = ('rsgeo', 's1002_60e1')
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)
 class HalfCarCase:
-    """A validated half-car case: the model, run settings and the named track variants."""
+    """A validated case: the vehicle (``half_car`` or ``full_car``), its model, run settings and
+    the named track variants."""
 
     name: str
-    model: HalfCarModel
+    vehicle: str
+    model: HalfCarModel | FullCarModel
     speed_m_s: float
     distance_m: float
     spacing_m: float
@@ -126,7 +131,8 @@ def _contact(
 
 
 def load_half_car_case(path: Path) -> HalfCarCase:
-    """Read and validate a half-car case file (module docstring); ScenarioError on bad input."""
+    """Read and validate a half-car or full-car case file (module docstring); ScenarioError on
+    bad input."""
     path = Path(path)
     try:
         tree = yaml.safe_load(path.read_text(encoding='utf-8'))
@@ -138,27 +144,30 @@ def load_half_car_case(path: Path) -> HalfCarCase:
         raise ScenarioError(f'{path}: expected a ROS 2 params file (/**: ros__parameters: ...)')
     parameters = _mapping('/**.ros__parameters', tree['/**'].get('ros__parameters'))
     name = parameters.get('scenario', path.stem)
-    if 'half_car' not in parameters:
-        raise ScenarioError(f'{path}: missing the half_car section')
-    section = _mapping('half_car', parameters['half_car'])
+    vehicles = [key for key in ('half_car', 'full_car') if key in parameters]
+    if len(vehicles) != 1:
+        raise ScenarioError(f'{path}: needs one half_car or full_car section, got {vehicles}')
+    vehicle = vehicles[0]
+    section = _mapping(vehicle, parameters[vehicle])
     for key in section:
         if key not in _SECTION_KEYS:
             raise ScenarioError(
-                f'unknown key half_car.{key} (known: {", ".join(sorted(_SECTION_KEYS))})'
+                f'unknown key {vehicle}.{key} (known: {", ".join(sorted(_SECTION_KEYS))})'
             )
+    params_class = FullCarParams if vehicle == 'full_car' else HalfCarParams
     params = _fields(
-        'half_car.vehicle', HalfCarParams, _mapping('half_car.vehicle', section.get('vehicle'))
+        f'{vehicle}.vehicle', params_class, _mapping(f'{vehicle}.vehicle', section.get('vehicle'))
     )
     contact = _contact(
-        'half_car.contact',
-        _mapping('half_car.contact', section.get('contact')),
+        f'{vehicle}.contact',
+        _mapping(f'{vehicle}.contact', section.get('contact')),
         path.parent,
-        params,
+        params.half_car_params if vehicle == 'full_car' else params,
     )
-    base_track = _mapping('half_car.track', section.get('track'))
-    tracks = {'base': _fields('half_car.track', SinusoidalTrack, base_track)}
-    for variant, overrides in _mapping('half_car.variants', section.get('variants')).items():
-        key = f'half_car.variants.{variant}'
+    base_track = _mapping(f'{vehicle}.track', section.get('track'))
+    tracks = {'base': _fields(f'{vehicle}.track', SinusoidalTrack, base_track)}
+    for variant, overrides in _mapping(f'{vehicle}.variants', section.get('variants')).items():
+        key = f'{vehicle}.variants.{variant}'
         tracks[str(variant)] = _fields(
             key, SinusoidalTrack, {**base_track, **_mapping(key, overrides)}
         )
@@ -166,39 +175,40 @@ def load_half_car_case(path: Path) -> HalfCarCase:
     for variant, track in tracks.items():
         if 0.5 * track.gauge_amplitude_m >= clearance:
             raise ScenarioError(
-                f'half_car.{"track" if variant == "base" else "variants." + variant}.'
+                f'{vehicle}.{"track" if variant == "base" else "variants." + variant}.'
                 f'gauge_amplitude_m = {track.gauge_amplitude_m!r}: half of it must stay below the '
                 f'flange clearance {clearance:.4g} m of the contact table'
             )
-    stability = _mapping('half_car.stability', section.get('stability'))
+    stability = _mapping(f'{vehicle}.stability', section.get('stability'))
     for key in stability:
         if key not in ('scan_speeds_m_s', 'ramp_m_s2'):
             raise ScenarioError(
-                f'unknown key half_car.stability.{key} (known: ramp_m_s2, scan_speeds_m_s)'
+                f'unknown key {vehicle}.stability.{key} (known: ramp_m_s2, scan_speeds_m_s)'
             )
     scan = stability.get('scan_speeds_m_s', [10.0, 250.0, 25])
     if not (isinstance(scan, list) and len(scan) == 3):
         raise ScenarioError(
-            f'half_car.stability.scan_speeds_m_s must be [first, last, count], got {scan!r}'
+            f'{vehicle}.stability.scan_speeds_m_s must be [first, last, count], got {scan!r}'
         )
-    first = _number('half_car.stability.scan_speeds_m_s[0]', scan[0])
-    last = _number('half_car.stability.scan_speeds_m_s[1]', scan[1])
+    first = _number(f'{vehicle}.stability.scan_speeds_m_s[0]', scan[0])
+    last = _number(f'{vehicle}.stability.scan_speeds_m_s[1]', scan[1])
     count = scan[2]
     if not isinstance(count, int) or isinstance(count, bool) or count < 2 or last <= first:
         raise ScenarioError(
-            f'half_car.stability.scan_speeds_m_s needs last > first and count >= 2, got {scan!r}'
+            f'{vehicle}.stability.scan_speeds_m_s needs last > first and count >= 2, got {scan!r}'
         )
     ramp = _number(
-        'half_car.stability.ramp_m_s2', stability.get('ramp_m_s2', -0.5), positive=False
+        f'{vehicle}.stability.ramp_m_s2', stability.get('ramp_m_s2', -0.5), positive=False
     )
     if ramp >= 0.0:
-        raise ScenarioError(f'half_car.stability.ramp_m_s2 must be < 0, got {ramp!r}')
+        raise ScenarioError(f'{vehicle}.stability.ramp_m_s2 must be < 0, got {ramp!r}')
     return HalfCarCase(
         name=str(name),
-        model=HalfCarModel.build(params, contact),
-        speed_m_s=_number('half_car.speed_m_s', section.get('speed_m_s', 30.0)),
-        distance_m=_number('half_car.distance_m', section.get('distance_m', 3000.0)),
-        spacing_m=_number('half_car.spacing_m', section.get('spacing_m', 0.25)),
+        vehicle=vehicle,
+        model=(FullCarModel if vehicle == 'full_car' else HalfCarModel).build(params, contact),
+        speed_m_s=_number(f'{vehicle}.speed_m_s', section.get('speed_m_s', 30.0)),
+        distance_m=_number(f'{vehicle}.distance_m', section.get('distance_m', 3000.0)),
+        spacing_m=_number(f'{vehicle}.spacing_m', section.get('spacing_m', 0.25)),
         tracks=tracks,
         scan_speeds_m_s=(first, last, count),
         ramp_m_s2=ramp,
@@ -247,7 +257,7 @@ def _stability(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(report))
         return 0
-    print(f'{case.name}: half car on {case.model.contact.name}')
+    print(f'{case.name}: {case.vehicle.replace("_", " ")} on {case.model.contact.name}')
     print(
         f'  linear critical speed (Hopf): {_text(v_lin)} m/s at {_text(result.hopf_frequency_hz)} Hz'
     )
@@ -276,13 +286,9 @@ def _half_car(args: argparse.Namespace) -> int:
                 f'--variant must be one of {sorted(case.tracks)}, got {args.variant!r}'
             )
         track = case.tracks[args.variant]
-        x0 = static_equilibrium(case.model, case.speed_m_s)
         distance = args.distance_m if args.distance_m is not None else case.distance_m
         start = time.perf_counter()
-        run = simulate_fast(
-            case.model, track, speed_m_s=case.speed_m_s, distance_m=distance, x0=x0,
-            spacing_m=case.spacing_m,
-        )  # fmt: skip
+        run = _run(case, track, distance)
         wall = time.perf_counter() - start
     except (ScenarioError, ParameterError, SimulationError) as error:
         return _fail('half-car', error)
@@ -323,6 +329,20 @@ def _half_car(args: argparse.Namespace) -> int:
     return 0 if run.completed else 1
 
 
+def _run(case: HalfCarCase, track: SinusoidalTrack, distance_m: float) -> HalfCarRun:
+    """The case's compiled run from its static equilibrium (either vehicle)."""
+    v, spacing = case.speed_m_s, case.spacing_m
+    if isinstance(case.model, FullCarModel):
+        x0 = full_car.static_equilibrium(case.model, v)
+        return full_car_fast.simulate_fast(
+            case.model, track, speed_m_s=v, distance_m=distance_m, x0=x0, spacing_m=spacing
+        )
+    x0 = half_car.static_equilibrium(case.model, v)
+    return half_car_fast.simulate_fast(
+        case.model, track, speed_m_s=v, distance_m=distance_m, x0=x0, spacing_m=spacing
+    )
+
+
 def _response(
     run: Any, track: SinusoidalTrack, spacing_m: float, transient_m: float
 ) -> dict[str, Any] | None:
@@ -359,12 +379,15 @@ def _response(
 def add_parsers(subparsers: 'argparse._SubParsersAction[argparse.ArgumentParser]') -> None:
     """Register ``stability`` and ``half-car``."""
     p = subparsers.add_parser(
-        'stability', help='linear (Hopf) and nonlinear (fold) critical speed of the half car'
+        'stability',
+        help='linear (Hopf) and nonlinear (fold) critical speed of the half car or full car',
     )
-    p.add_argument('scenario', help='half-car case file (config/cases/*.yaml)')
+    p.add_argument('scenario', help='half-car or full-car case file (config/cases/*.yaml)')
     p.add_argument('--json', action='store_true', help='print one JSON object')
     p.set_defaults(func=_stability)
-    p = subparsers.add_parser('half-car', help='run a half-car case with the compiled integrator')
+    p = subparsers.add_parser(
+        'half-car', help='run a half-car (or full-car) case with the compiled integrator'
+    )
     p.add_argument('scenario', help='half-car case file (config/cases/*.yaml)')
     p.add_argument('--variant', default='base', help='track variant of the case (default: base)')
     p.add_argument('--distance-m', type=float, default=None, help='override the run length')

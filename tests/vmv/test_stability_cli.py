@@ -103,3 +103,37 @@ def test_missing_table_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[
     )
     assert main(['stability', str(path), '--json']) == 2
     assert 'half_car.contact' in capsys.readouterr().err
+
+
+def test_dytsi_full_car_case(capsys: pytest.CaptureFixture[str]) -> None:
+    """The shipped DYTSI case is the full car; `vmv stability` gives DYTSI's linear critical
+    speed (109.05 m/s from DYTSI's own Jacobians, tests/sim_core/dytsi_full_car.json) within 1 %."""
+    from sim_core.full_car import FullCarModel
+
+    path = CASES / 'dytsi_full_car.yaml'
+    case = load_half_car_case(path)
+    assert case.vehicle == 'full_car'
+    assert isinstance(case.model, FullCarModel)
+    assert main(['stability', str(path), '--json']) == 0
+    out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert out['linear_critical_speed_m_s'] == pytest.approx(109.05, rel=0.01)
+    assert 50.0 < out['nonlinear_critical_speed_m_s'] < 70.0
+    assert main(['half-car', str(path), '--distance-m', '20', '--json']) == 0
+    run = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert run['stop_reason'] == 'completed'
+
+
+def test_full_car_errors_name_the_full_car_section(tmp_path: Path) -> None:
+    path = tmp_path / 'case.yaml'
+    path.write_text(
+        '/**:\n  ros__parameters:\n    full_car:\n      contact: {table: s1002_60e1}\n'
+        '      vehicle: {car_yaw_inertia_kg_m2: -1.0}\n',
+        encoding='utf-8',
+    )
+    with pytest.raises(ScenarioError, match=r'full_car\.vehicle\.car_yaw_inertia_kg_m2'):
+        load_half_car_case(path)
+    path.write_text(
+        '/**:\n  ros__parameters:\n    full_car: {}\n    half_car: {}\n', encoding='utf-8'
+    )
+    with pytest.raises(ScenarioError, match='one half_car or full_car section'):
+        load_half_car_case(path)
