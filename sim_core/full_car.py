@@ -118,6 +118,8 @@ class FullCarParams:
     comparison only: no roll moment r F_y of the lateral contact forces, and the gyroscopic
     moments of Euler's equations in body axes, (I_y - I_z) Ω ψ̇ in roll and (I_x - I_y) Ω φ̇ in
     yaw, instead of those of the non-spinning frame, +I_y Ω ψ̇ and -I_y Ω φ̇ (the half car's).
+    ``measuring_wheelset`` (1 … 4, leading first) is the wheelset the axle sensor of a pipeline
+    run sits on (vmv/full_car_run.py).
     """
 
     wheelset_mass_kg: float = 1022.0
@@ -159,6 +161,7 @@ class FullCarParams:
     gravity_m_s2: float = 9.81
     creep_law: str = 'shen_hedrick_elkins'
     dytsi_wheelset_moments: bool = False
+    measuring_wheelset: int = 1
 
     def __post_init__(self) -> None:
         zero_allowed = {
@@ -174,7 +177,7 @@ class FullCarParams:
         }
         for spec in fields(self):
             value = getattr(self, spec.name)
-            if spec.name in ('creep_law', 'dytsi_wheelset_moments'):
+            if spec.name in ('creep_law', 'dytsi_wheelset_moments', 'measuring_wheelset'):
                 continue
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise ParameterError(f'{spec.name} must be a real number, got {value!r}')
@@ -182,6 +185,16 @@ class FullCarParams:
                 non_negative(spec.name, float(value))
             else:
                 positive(spec.name, float(value))
+        if self.measuring_wheelset not in range(1, N_WHEELSETS + 1) or isinstance(
+            self.measuring_wheelset, bool
+        ):
+            raise ParameterError(
+                f'measuring_wheelset must be 1, 2, 3 or 4, got {self.measuring_wheelset!r}'
+            )
+        if not isinstance(self.dytsi_wheelset_moments, bool):
+            raise ParameterError(
+                f'dytsi_wheelset_moments must be true or false, got {self.dytsi_wheelset_moments!r}'
+            )
         if self.half_wheelbase_m >= self.bogie_semi_spacing_m:
             raise ParameterError(
                 f'bogie_semi_spacing_m must exceed half_wheelbase_m, got '

@@ -259,6 +259,30 @@ def _integrate(
     return written, reason, t, v0 * t + 0.5 * acc * t * t, steps, nfev
 
 
+@njit(cache=True, error_model='numpy', fastmath=_FAST)
+def _row_loads(
+    states: Array, t_s: Array, loads: Array, mass: Array, nz_row: NDArray[np.int64],
+    nz_col: NDArray[np.int64], nz_val: Array, Q0: Array, tabs: Array, u0: float,
+    inv_step: float, par: Array, offsets: Array, v0: float, acc: float, rails: Array,
+    rail_s0: float, rail_inv_ds: float,
+) -> None:  # fmt: skip
+    """(Y, Q, N) of every wheel at every row into ``loads`` (n, 4, 2, 3), by :func:`_rhs`."""
+    n_state = states.shape[1]
+    dx = np.zeros(n_state)
+    diag = np.zeros((N_WHEELSETS, 2, 5))
+    qv = np.zeros(N_DOF)
+    row = np.zeros(14)
+    for k in range(states.shape[0]):
+        _rhs(
+            t_s[k], states[k], dx, diag, mass, nz_row, nz_col, nz_val, Q0, tabs, u0, inv_step,
+            par, offsets, v0, acc, rails, rail_s0, rail_inv_ds, qv, row,
+        )  # fmt: skip
+        for i in range(N_WHEELSETS):
+            for side in range(2):
+                for c in range(3):
+                    loads[k, i, side, c] = diag[i, side, 2 + c]
+
+
 def _kernel_inputs(
     model: FullCarModel, track: RailTrack, s_start_m: float, distance_m: float, ds_m: float
 ) -> tuple[tuple[Any, ...], Array, float]:
@@ -325,7 +349,9 @@ def simulate_fast(
     wheel_lift_window_m: float = 0.1,
 ) -> HalfCarRun:
     """Compiled run of the full car; arguments and result as
-    :func:`~sim_core.full_car.simulate_reference`, plus the wheel-lift event."""
+    :func:`~sim_core.full_car.simulate_reference`, plus the wheel-lift event and the ``loads``
+    (n, 4, 2, 3): (Y, Q, N) of every wheel at every row, as ``wheel_out`` of
+    :func:`~sim_core.full_car.reference_rhs` gives them."""
     if model.params.creep_law != 'shen_hedrick_elkins':
         raise ParameterError(
             f'the compiled full car has the shen_hedrick_elkins creep law only, '
@@ -356,13 +382,18 @@ def simulate_fast(
     else:
         root = np.sqrt(speed_m_s**2 + 2 * accel_m_s2 * s_m)
         t_s = np.asarray((root - speed_m_s) / accel_m_s2, dtype=np.float64)
+    loads = np.zeros((written, N_WHEELSETS, 2, 3))
+    _row_loads(  # type: ignore[call-arg]
+        states, t_s, loads, *model_args, float(speed_m_s), float(accel_m_s2), rails, s0,
+        1.0 / track_spacing_m,
+    )  # fmt: skip
     name = STOP_REASONS[reason]
     return HalfCarRun(
         s_m=s_m, t_s=t_s, states=states,
         speed_m_s=np.asarray(speed_m_s + accel_m_s2 * t_s, dtype=np.float64),
         stop_reason=name, stop_s_m=float(s_stop), stop_t_s=float(t_stop),
         message=f'{name.replace("_", " ")} at s = {s_stop:.3f} m, t = {t_stop:.4f} s',
-        steps=int(steps), evaluations=int(nfev),
+        steps=int(steps), evaluations=int(nfev), loads=loads,
     )  # fmt: skip
 
 

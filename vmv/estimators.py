@@ -26,6 +26,10 @@ sensor noise; its model of the vehicle follows ``scenario.vehicle_model``:
   straight, the table's Hertz and Kalker values at the static load, and the conicity at
   :data:`KALMAN_AMPLITUDE_M`): consistent, but reduced — the frame, the trailing wheelset,
   gravitational stiffness and spin creep are missing.
+* ``full_car``: as ``half_car``, with the half car that corresponds to the full car
+  (:attr:`sim_core.full_car.FullCarParams.half_car_params`: the measuring wheelset's bogie under
+  half the car body) on the same contact — a reduced model of the full car (the other bogie and
+  the car body's yaw are missing), not the vehicle itself.
 """
 
 from dataclasses import dataclass, replace
@@ -106,19 +110,27 @@ def _half_car_models(params: Any, table: str) -> tuple[Any, ConicityCurve, Linea
 
 
 def _is_half_car(scenario: Any) -> bool:
-    """True for the vehicles on the half car's contact table (the half car, its wheelset)."""
+    """True for the vehicles on the half car's contact table (half car, wheelset, full car)."""
     return getattr(scenario, 'vehicle_model', 'linear_wheelset') in (
         'half_car',
         'nonlinear_wheelset',
+        'full_car',
     )
+
+
+def _half_car_params(scenario: Any) -> Any:
+    """The half car of the scenario (for ``full_car``, the one corresponding to the full car)."""
+    if getattr(scenario, 'vehicle_model', '') == 'full_car':
+        return scenario.full_car.half_car_params
+    return scenario.half_car
 
 
 def _linear_model(scenario: Any) -> LinearWheelset | LinearVehicleModel:
     """The Wiener estimator's vehicle: the linear wheelset, the linearised half car, or for the
     nonlinear single wheelset (frame held on the centreline) its equivalent linear wheelset."""
-    if getattr(scenario, 'vehicle_model', '') == 'half_car':
+    if getattr(scenario, 'vehicle_model', '') in ('half_car', 'full_car'):
         response: LinearVehicleModel = _half_car_models(
-            scenario.half_car, scenario.half_car_contact_table
+            _half_car_params(scenario), scenario.half_car_contact_table
         )[0]
         return response
     return equivalent_wheelset(scenario)
@@ -128,7 +140,7 @@ def equivalent_wheelset(scenario: Any) -> LinearWheelset:
     """The linear wheelset of the scenario, or the half car's equivalent one (at 1 mm)."""
     if _is_half_car(scenario):
         equivalent: LinearWheelset = _half_car_models(
-            scenario.half_car, scenario.half_car_contact_table
+            _half_car_params(scenario), scenario.half_car_contact_table
         )[2]
         return equivalent
     vehicle: LinearWheelset = scenario.vehicle
@@ -140,7 +152,9 @@ def kinematic_model(scenario: Any, method: str) -> tuple[EstimatorParams, Conici
     params = scenario.estimator_params(method)
     if not _is_half_car(scenario):
         return params, None
-    _, curve, wheelset = _half_car_models(scenario.half_car, scenario.half_car_contact_table)
+    _, curve, wheelset = _half_car_models(
+        _half_car_params(scenario), scenario.half_car_contact_table
+    )
     params = replace(
         params,
         contact_semi_distance_m=wheelset.contact_semi_distance_m,

@@ -141,6 +141,10 @@ def _vehicle_speeds(scenario: Scenario) -> dict[str, float]:
         from vmv.half_car_run import half_car_critical_speed_m_s  # numba only when it is needed
 
         critical = half_car_critical_speed_m_s(scenario)
+    elif scenario.vehicle_model == 'full_car':
+        from vmv.full_car_run import full_car_critical_speed_m_s
+
+        critical = full_car_critical_speed_m_s(scenario)
     else:
         critical = wheelset.critical_speed_m_s()
     return {

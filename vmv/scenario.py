@@ -26,6 +26,7 @@ from sim_core import (
     VerticalWheelset,
     simulate_run,
 )
+from sim_core.full_car import FullCarParams
 from sim_core.half_car import HalfCarParams
 from sim_core.random_track import RandomTrack
 from sim_core.track import TrackModel
@@ -45,7 +46,7 @@ __all__ = [
 ]
 
 _TRACK_MODELS = ('sinusoidal', 'random')
-_VEHICLE_MODELS = ('linear_wheelset', 'nonlinear_wheelset', 'half_car')
+_VEHICLE_MODELS = ('linear_wheelset', 'nonlinear_wheelset', 'half_car', 'full_car')
 _NAME = re.compile(r'^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$')
 #: Parameters every rclpy node has; a params file may set them.
 _ROS_BUILTINS = {'use_sim_time'}
@@ -144,6 +145,7 @@ _SECTIONS: dict[str, type] = {
     'track': SinusoidalTrack,
     'random_track': RandomTrack,
     'half_car': HalfCarParams,
+    'full_car': FullCarParams,
     'vehicle': LinearWheelset,
     'vertical': VerticalSection,
     'sensor': AxleSensor,
@@ -158,8 +160,10 @@ _DESCRIPTIONS = {
     'REFERENCE.md §7)',
     'vehicle_model': 'linear_wheelset (sections vehicle, vertical) | nonlinear_wheelset (the '
     'leading wheelset of section half_car on its contact table) | half_car (section half_car: '
-    "seed 002's Cooperrider bogie under half a car)",
-    'half_car_contact_table': 'RSGEO contact table file for the half car (empty: S1002 on 60E1 '
+    "seed 002's Cooperrider bogie under half a car) | full_car (section full_car: DYTSI's car "
+    'body on two Cooperrider bogies; the sensor on full_car.measuring_wheelset)',
+    'half_car_contact_table': 'RSGEO contact table file for the half car and the full car '
+    '(empty: S1002 on 60E1 '
     'at 1:40 from the project profiles)',
     'estimator.method': 'live estimator: raw | kinematic | kalman (wiener and kalman_rts are '
     'computed offline in every report)',
@@ -268,6 +272,7 @@ class Scenario:
     track: SinusoidalTrack = field(default_factory=SinusoidalTrack)
     random_track: RandomTrack = field(default_factory=RandomTrack)
     half_car: HalfCarParams = field(default_factory=HalfCarParams)
+    full_car: FullCarParams = field(default_factory=FullCarParams)
     vehicle: LinearWheelset = field(default_factory=LinearWheelset)
     vertical: VerticalSection = field(default_factory=VerticalSection)
     sensor: AxleSensor = field(default_factory=AxleSensor)
@@ -313,6 +318,10 @@ class Scenario:
             from vmv.half_car_run import simulate_half_car  # numba only when it is needed
 
             return simulate_half_car(self)
+        if self.vehicle_model == 'full_car':
+            from vmv.full_car_run import simulate_full_car
+
+            return simulate_full_car(self)
         if self.vehicle_model == 'nonlinear_wheelset':
             from vmv.nonlinear_wheelset_run import simulate_nonlinear_wheelset
 
