@@ -114,6 +114,12 @@ def test_compiled_agrees_with_reference(model: FullCarModel) -> None:
     assert fast.states.shape == reference.states.shape == (31, N_STATE)
     assert np.max(np.abs(reference.states[:, 8] - x0[8])) > 1e-3  # the 8 mm kick moves
     np.testing.assert_allclose(fast.states[:, :N_DOF], reference.states[:, :N_DOF], atol=1e-6)
+    # the compiled run's wheel loads are those of the reference right-hand side at its rows
+    assert fast.loads is not None
+    for k in (0, 10, 30):
+        loads = np.zeros((4, 2, 3))
+        reference_rhs(model, fast.states[k], fast.s_m[k], 30.0, 0.0, STRAIGHT, loads)
+        np.testing.assert_allclose(fast.loads[k], loads, rtol=1e-9, atol=1e-6)
 
 
 @pytest.mark.parametrize('dytsi_moments', [False, True])
