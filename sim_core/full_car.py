@@ -429,10 +429,9 @@ def reference_rhs(
 
 
 def static_equilibrium(model: FullCarModel, speed_m_s: float = 30.0) -> Array:
-    """State (66,) at rest on straight track (q̈ = 0, β̇ = 0, q̇ = 0), by Newton's method.
-
-    Raises SimulationError if scipy's ``root`` does not converge.
-    """
+    """State (66,) at rest on straight track (q̈ = 0, β̇ = 0, q̇ = 0), by Newton's method
+    (scipy's ``root``, as :func:`sim_core.half_car.static_equilibrium`); SimulationError if it
+    does not converge."""
     from scipy.optimize import root
 
     speed = positive('speed_m_s', speed_m_s)
@@ -449,7 +448,13 @@ def static_equilibrium(model: FullCarModel, speed_m_s: float = 30.0) -> Array:
         out = np.concatenate([f[N_DOF : 2 * N_DOF], f[2 * N_DOF :]]) * weights * 1e-3
         return np.asarray(out, dtype=np.float64)
 
-    solution = root(residual, np.zeros(n_unknown), method='hybr', options={'xtol': 1e-12})
+    # start from the rigid-contact height lowered by the static approach (0 on an RSGEO table,
+    # whose z is measured from the loaded configuration), every body moved down with it
+    row = model.contact.row('left', 0.0)
+    z0 = row[3] - (row[6] - row[4]) / row[12]  # height, q0, offset, cos δ (CONTACT_COLUMNS)
+    guess = np.zeros(n_unknown)
+    guess[[k for k, name in enumerate(DOF_NAMES) if name.endswith('/vertical')]] = z0 / scale
+    solution = root(residual, guess, method='hybr', options={'xtol': 1e-12})
     if np.max(np.abs(residual(solution.x))) > 1e-6:
         raise SimulationError(f'static equilibrium not found: {solution.message}')
     v = solution.x * scale
