@@ -115,7 +115,7 @@ def _dytsi_column(reference: dict[str, object], keys: list[str]) -> dict[str, fl
     hunting = []
     for v, row in branch.items():
         speed = float(v)
-        if row['amplitude_m'][0] > 2e-4:
+        if row['hunting']:
             hunting.append(speed)
         if speed in (100.0, 80.0, 60.0):
             for w in range(4):

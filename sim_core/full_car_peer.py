@@ -8,8 +8,10 @@
 * :func:`stepped_branch`: DYTSI's ``Bifurcation`` run with ``StartingValues type="first"``: the
   speed steps down, each speed held for ``hold_s`` from the last state of the previous one; the
   amplitude and frequency of every wheelset's lateral motion over the last ``window_s`` of each
-  hold (:func:`sim_core.oscillation.cycle_amplitude_frequency`). The lowest speed whose leading
-  wheelset still moves by more than ``collapse_amplitude_m`` bounds the fold from above.
+  hold (:func:`sim_core.oscillation.cycle_amplitude_frequency`). A hold still hunts when some
+  wheelset moves by more than ``collapse_amplitude_m`` over its last second and by at least 90 %
+  of what it moved over the second before (not decaying); the lowest speed that still hunts
+  bounds the fold from above (within the step).
 """
 
 from dataclasses import dataclass
@@ -101,7 +103,13 @@ def stepped_branch(
             amplitude[k, i], frequency[k, i] = cycle_amplitude_frequency(
                 run.t_s[tail], run.states[tail, 4 * i]
             )
-        if amplitude[k, 0] > collapse_amplitude_m:
+        last = run.t_s >= run.t_s[-1] - 1.0
+        before = (run.t_s >= run.t_s[-1] - 2.0) & ~last
+        lateral = run.states[:, 0 : 4 * N_WHEELSETS : 4]
+        now = 0.5 * np.ptp(lateral[last], axis=0)
+        if np.any(
+            (now > collapse_amplitude_m) & (now >= 0.9 * 0.5 * np.ptp(lateral[before], axis=0))
+        ):
             lowest = float(v)
     return SteppedBranch(
         speed_m_s=speeds, amplitude_m=amplitude, frequency_hz=frequency,

@@ -156,22 +156,34 @@ def test_shipped_transient_as_dytsi(model: FullCarModel, speed: int) -> None:
 
 
 def test_hunting_branch_as_dytsi(model: FullCarModel, dytsi_model: FullCarModel) -> None:
-    """DYTSI's stepped ramp: with DYTSI's wheelset moments the cycles agree within 2 %; with the
-    project's (the roll moment of the lateral creep force and the gyroscopic terms of the
-    non-spinning frame) the trailing bogie hunts 5–10 % less at 120 m/s."""
+    """DYTSI's stepped ramp from 120 to 40 m/s (the trailing bogie hunts): with DYTSI's wheelset
+    moments every settled cycle agrees within 1 % in amplitude and 0.2 % in frequency, and the
+    ramp collapses at the same step; with the project's (the roll moment of the lateral contact
+    forces and the gyroscopic moments of the non-spinning frame) the trailing bogie hunts 2-9 %
+    less at 0.7-3.5 % higher frequency and the stepped ramp collapses one or two steps earlier."""
     table = DYTSI['stepped_branch']
     speeds = np.array(sorted((float(v) for v in table), reverse=True))
     assert speeds[0] == 120.0
+    assert speeds[-1] == 40.0
     assert np.all(np.diff(speeds) == -2.0)
+    lowest = min(float(v) for v, row in table.items() if row['hunting'])
+    assert lowest == 52.0
     ours = stepped_branch(dytsi_model, speeds)
-    for k, v in enumerate(speeds):
-        row = table[str(v)]
+    assert ours.lowest_hunting_speed_m_s == lowest
+    settled = speeds >= lowest + 2.0  # below, a hold ends inside the collapse transient
+    for k in np.flatnonzero(settled):
+        row = table[str(speeds[k])]
         amplitude, frequency = np.array(row['amplitude_m']), np.array(row['frequency_hz'])
-        big = amplitude > 2e-3  # the hunting wheelsets (the others follow at < 1 mm)
-        np.testing.assert_allclose(ours.amplitude_m[k, big], amplitude[big], rtol=0.02)
-        np.testing.assert_allclose(ours.frequency_hz[k, big], frequency[big], rtol=0.01)
-    default = stepped_branch(model, speeds[:1])
-    shortfall = 1.0 - default.amplitude_m[0, 2:] / np.array(table['120.0']['amplitude_m'])[2:]
+        big = amplitude > 2e-3  # the hunting wheelsets (the others follow at < 1.5 mm)
+        assert np.sum(big) == 2
+        np.testing.assert_allclose(ours.amplitude_m[k, big], amplitude[big], rtol=1e-2)
+        np.testing.assert_allclose(ours.frequency_hz[k, big], frequency[big], rtol=2e-3)
+    default = stepped_branch(model, speeds)
+    assert default.lowest_hunting_speed_m_s is not None
+    assert lowest < default.lowest_hunting_speed_m_s <= lowest + 6.0
+    at = speeds == 100.0
+    reference = np.array(table['100.0']['amplitude_m'])[2:]
+    shortfall = 1.0 - default.amplitude_m[at, 2:][0] / reference
     assert np.all((shortfall > 0.03) & (shortfall < 0.12))
 
 
