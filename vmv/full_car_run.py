@@ -17,7 +17,7 @@ from functools import lru_cache
 import numpy as np
 from numpy.typing import NDArray
 
-from sim_core import RunRecord, VehicleHealth
+from sim_core import RunRecord
 from sim_core.contact_geometry import build_contact_geometry
 from sim_core.contact_table import load_rsgeo_table
 from sim_core.full_car import STATE_NAMES, FullCarModel, FullCarParams, static_equilibrium
@@ -26,7 +26,13 @@ from sim_core.half_car import RailTrack, contact_from_geometry, contact_from_rsg
 from sim_core.profiles import rail_60e1, wheel_s1002
 from sim_core.stability import linear_critical_speed
 from sim_core.track import RailGeometry
-from vmv.half_car_run import grid, lateral_track, measured_record, record_length
+from vmv.half_car_run import (
+    grid,
+    lateral_track,
+    measured_record,
+    record_length,
+    wheelset_health,
+)
 
 __all__ = ['full_car_critical_speed_m_s', 'full_car_model', 'simulate_full_car']
 
@@ -102,18 +108,8 @@ def simulate_full_car(scenario: 'Scenario') -> RunRecord:  # type: ignore[name-d
     states, vertical_states = rows[:, columns[:4]], rows[:, columns[4:]]
     rails = track.sample(grid(run, n)[1])
     assert result.loads is not None  # the compiled run evaluates them at every row
-    loads = result.loads[:n, wheelset - 1]  # (n, wheel, [Y, Q, N])
-    y_force, q_force, n_force = loads[..., 0], loads[..., 1], loads[..., 2]
-    health = VehicleHealth(
-        flange_gap_m=run.flange_clearance_m
-        + 0.5 * rails.gauge_m
-        - np.abs(states[:, 0] - rails.alignment_m),
-        derailment_quotient=np.max(np.abs(y_force) / np.maximum(q_force, 1.0), axis=1),
-        creep_utilisation=np.max(
-            np.abs(y_force) / np.maximum(scenario.full_car.friction_coefficient * n_force, 1.0),
-            axis=1,
-        ),
-        contact_force_ratio=q_force.sum(axis=1) / q_force[0].sum(),
-        critical_speed_m_s=full_car_critical_speed_m_s(scenario),
-    )
+    health = wheelset_health(
+        run, rails, states, result.loads[:n, wheelset - 1],
+        scenario.full_car.friction_coefficient, full_car_critical_speed_m_s(scenario),
+    )  # fmt: skip
     return measured_record(scenario, states, vertical_states, rails, health, stopped)

@@ -41,6 +41,7 @@ __all__ = [
     'measured_record',
     'record_length',
     'simulate_half_car',
+    'wheelset_health',
 ]
 
 _COLUMNS = [
@@ -171,18 +172,32 @@ def simulate_half_car(scenario: 'Scenario') -> RunRecord:  # type: ignore[name-d
     states, vertical_states = rows[:, _COLUMNS[:4]], rows[:, _COLUMNS[4:]]
     rails = track.sample(grid(run, n)[1])
     assert result.loads is not None  # the compiled run evaluates them at every row
-    loads = result.loads[:n, 0]  # leading wheelset: (n, wheel, [Y, Q, N])
+    health = wheelset_health(
+        run, rails, states, result.loads[:n, 0], scenario.half_car.friction_coefficient,
+        half_car_critical_speed_m_s(scenario),
+    )  # fmt: skip
+    return measured_record(scenario, states, vertical_states, rails, health, stopped)
+
+
+def wheelset_health(
+    run: Any,
+    rails: RailGeometry,
+    states: NDArray[np.float64],
+    loads: NDArray[np.float64],
+    friction_coefficient: float,
+    critical_speed_m_s: float,
+) -> VehicleHealth:
+    """Health of the measured wheelset from its states (n, 4) and wheel loads (n, wheel,
+    [Y, Q, N]): flange gap, Nadal quotient, creep utilisation, wheel-load ratio."""
     y_force, q_force, n_force = loads[..., 0], loads[..., 1], loads[..., 2]
-    health = VehicleHealth(
+    return VehicleHealth(
         flange_gap_m=run.flange_clearance_m
         + 0.5 * rails.gauge_m
         - np.abs(states[:, 0] - rails.alignment_m),
         derailment_quotient=np.max(np.abs(y_force) / np.maximum(q_force, 1.0), axis=1),
         creep_utilisation=np.max(
-            np.abs(y_force) / np.maximum(scenario.half_car.friction_coefficient * n_force, 1.0),
-            axis=1,
+            np.abs(y_force) / np.maximum(friction_coefficient * n_force, 1.0), axis=1
         ),
         contact_force_ratio=q_force.sum(axis=1) / q_force[0].sum(),
-        critical_speed_m_s=half_car_critical_speed_m_s(scenario),
+        critical_speed_m_s=critical_speed_m_s,
     )
-    return measured_record(scenario, states, vertical_states, rails, health, stopped)
