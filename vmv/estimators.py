@@ -30,6 +30,10 @@ sensor noise; its model of the vehicle follows ``scenario.vehicle_model``:
   kalman_full — the half car's whole linearisation about its equilibrium (30 states, both
   wheelsets, the trailing one a wheelbase later), the linear baseline with nothing left out but
   the nonlinearity itself. For the nonlinear single wheelset it is the equivalent wheelset's.
+* ``full_car``: as ``half_car``, with the half car that corresponds to the full car
+  (:attr:`sim_core.full_car.FullCarParams.half_car_params`: the measuring wheelset's bogie under
+  half the car body) on the same contact — a reduced model of the full car (the other bogie and
+  the car body's yaw are missing), not the vehicle itself.
 """
 
 from dataclasses import dataclass, replace
@@ -119,17 +123,25 @@ def _half_car_models(params: Any, table: str) -> tuple[Any, ConicityCurve, Linea
 
 
 def _is_half_car(scenario: Any) -> bool:
-    """True for the vehicles on the half car's contact table (the half car, its wheelset)."""
+    """True for the vehicles on the half car's contact table (half car, wheelset, full car)."""
     return getattr(scenario, 'vehicle_model', 'linear_wheelset') in (
         'half_car',
         'nonlinear_wheelset',
+        'full_car',
     )
+
+
+def _half_car_params(scenario: Any) -> Any:
+    """The half car of the scenario (for ``full_car``, the one corresponding to the full car)."""
+    if getattr(scenario, 'vehicle_model', '') == 'full_car':
+        return scenario.full_car.half_car_params
+    return scenario.half_car
 
 
 def _linear_model(scenario: Any) -> LinearWheelset | LinearVehicleModel:
     """The Wiener estimator's vehicle: the linear wheelset, the linearised half car, or for the
     nonlinear single wheelset (frame held on the centreline) its equivalent linear wheelset."""
-    if getattr(scenario, 'vehicle_model', '') == 'half_car':
+    if getattr(scenario, 'vehicle_model', '') in ('half_car', 'full_car'):
         response: LinearVehicleModel = _half_car_models(*estimator_half_car(scenario))[0]
         return response
     return equivalent_wheelset(scenario)
@@ -168,7 +180,7 @@ _PRIMARY_STIFFNESSES = (
 def estimator_half_car(scenario: Any) -> tuple[Any, str]:
     """The half car the estimators model: the simulator's, with the scenario's model errors
     (``estimator.model_*``: primary stiffnesses, friction, wheelset mass, contact table)."""
-    e, params = scenario.estimator, scenario.half_car
+    e, params = scenario.estimator, _half_car_params(scenario)
     stiffness = 1.0 + e.model_stiffness_error
     params = replace(
         params,
@@ -229,7 +241,7 @@ def _kalman_params(scenario: Any, lag_samples: int) -> KalmanParams:
 def state_space_vehicle(scenario: Any) -> TrackInputVehicle:
     """The scenario's vehicle as a linear state space with the alignment as input."""
     speed = scenario.run.speed_m_s
-    if getattr(scenario, 'vehicle_model', '') == 'half_car':
+    if getattr(scenario, 'vehicle_model', '') in ('half_car', 'full_car'):
         from sim_core.half_car import STATE_NAMES
         from sim_core.half_car_linear import TRACK_COMPONENTS, linearise_track_input
 
