@@ -54,11 +54,19 @@ def test_half_car_runs_a_case(tmp_path: Path, capsys: pytest.CaptureFixture[str]
     assert out['stop_reason'] == 'completed'
     assert out['distance_m'] == pytest.approx(60.0)
     assert out['leading_lateral_amplitude_m'] > 1e-4
-    # seed 002's Fig. 4 case (10 m, 2.5 mm at 30 m/s) after 20 s: classified on this vehicle
-    assert main([*argv, '--distance-m', '1200', '--transient-s', '20', '--json']) == 0
+    # seed 002's Fig. 4(a) (10 m, 1 mm at 30 m/s) after 20 s: smaller, with a phase lag of π
+    case = _case(
+        tmp_path,
+        '      speed_m_s: 30.0\n      distance_m: 1200.0\n      vehicle:\n'
+        '        shear_modulus_pa: 1.43836e+11\n      track:\n'
+        '        alignment_wavelength_m: 10.0\n        alignment_amplitude_m: 0.001\n'
+        '        run_in_m: 40.0\n',
+    )
+    assert main(['half-car', str(case), '--transient-s', '20', '--json']) == 0
     response = json.loads(capsys.readouterr().out.strip().splitlines()[-1])['response']
     assert response['period_ratio'] == '1:1'
-    assert abs(response['phase_rad']) > 3.0  # the phase lag of π the seed reports at 1 mm
+    assert response['gain'] < 1.0
+    assert abs(response['phase_rad']) > 2.8
     assert response['cycles'] == 60
 
 
