@@ -3,8 +3,15 @@
 Subscribes (serialised, no decoding on the hot path) to /clock, vehicle/*, track/* and
 /diagnostics; counts dropped, duplicated and out-of-order samples per topic against the known
 sample grid; when every sample has arrived (or nothing arrived for ``comparator.idle_timeout_s``,
-or on Ctrl-C/SIGTERM) closes the bag and writes report.json, report.md and the plots into
-``<comparator.output_dir>/<scenario>/``, and publishes the verdicts on /diagnostics.
+or on SIGINT/SIGTERM) closes the bag and writes report.json, report.md and the plots into
+``<comparator.output_dir>/<scenario>/`` (``<output_dir>/car2/<scenario>/`` under
+``__ns:=/car2``), and publishes the verdicts on /diagnostics.
+
+Several namespaced pipelines can share a domain: /clock is global, so it is recorded but not
+counted; statuses on /diagnostics of another vehicle (``hardware_id``) are neither recorded nor
+used. The run folder is locked while the comparator records into it. A run stopped by a signal
+ends where the simulator says it stopped, or, if only the comparator was stopped, at the last
+sample that arrived; it is reported as ``stopped: interrupted at s = ... m``, exit status 0.
 """
 
 import json
@@ -16,13 +23,13 @@ from typing import Any
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry as OdometryMsg
-from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from bags import (
+    CLOCK,
     DIAGNOSTICS,
     ESTIMATE,
     GRID_TOPICS,
@@ -31,16 +38,25 @@ from bags import (
     LossCounter,
     Status,
     StatusLevel,
+    diagnostics_cdr,
     parse_diagnostics,
     read_run_bag,
     stamp_from_cdr,
 )
 from inverse import MetricsError
-from ros_nodes.convert import data_qos, declare_scenario, diagnostics_msg, estimate_qos, node_help
+from ros_nodes.convert import (
+    data_qos,
+    declare_scenario,
+    diagnostics_msg,
+    estimate_qos,
+    node_help,
+    vehicle_id,
+)
+from ros_nodes.pacing import init_node
 from vmv.errors import PipelineError
-from vmv.messages import stopped_samples
+from vmv.messages import RECORDER_STATUS, stopped_samples
 from vmv.report import loss_summary, run_samples, stop_of, write_report
-from vmv.run_folder import bag_path, prepare_run_folder
+from vmv.run_folder import bag_path, claim_run_folder
 from vmv.scenario import scenario_to_yaml
 
 __all__ = ['ComparatorNode', 'main', 'verdict_statuses']
@@ -53,6 +69,8 @@ _TYPES: dict[str, Any] = {
 }
 # relative names, so a namespace or remap moves them (DESIGN.md); /clock and /diagnostics are global
 _SUBSCRIBE_AS = {'/clock': '/clock', '/diagnostics': '/diagnostics'}
+#: Topics counted against the grid: /clock is global, another vehicle's would count as duplicates.
+_COUNTED = tuple(t for t in GRID_TOPICS if t != CLOCK)
 
 
 def verdict_statuses(report: dict[str, Any]) -> list[Status]:
@@ -106,7 +124,10 @@ class ComparatorNode(Node):
         super().__init__('comparator', **node_kwargs)  # type: ignore[arg-type]
         self.scenario = declare_scenario(self)
         s = self.scenario
-        self.folder = prepare_run_folder(Path(s.comparator.output_dir), s)
+        self.vehicle = vehicle_id(self)
+        self.folder, self._lock = claim_run_folder(
+            Path(s.comparator.output_dir), s, self.get_namespace()
+        )
         self.recorder = BagRecorder(
             bag_path(self.folder),
             mcap_stem=s.name,
@@ -115,8 +136,10 @@ class ComparatorNode(Node):
         self.recorder.open()
         self.counters = {
             t.name: LossCounter(first_ns=0, period_ns=s.run.period_ns, expected=s.run.samples)
-            for t in GRID_TOPICS
+            for t in _COUNTED
         }
+        self.run_samples = s.run.samples
+        self._last_stamp_ns = {t.name: -1 for t in _COUNTED}
         self.last_message_s = time.monotonic()
         self.first_message_s: float | None = None
         self.complete_s: float | None = None
@@ -134,24 +157,62 @@ class ComparatorNode(Node):
         counter = self.counters.get(topic)
 
         def record(data: bytes) -> None:
+            statuses = parse_diagnostics(data) if topic == DIAGNOSTICS.name else []
+            if topic == DIAGNOSTICS.name and all(s.hardware_id != self.vehicle for s in statuses):
+                return  # another vehicle's (or another tool's) statuses
             self.recorder.write(topic, data)
             if counter is not None:
-                counter.add(stamp_from_cdr(data))
-            elif topic == DIAGNOSTICS.name:
-                self._end_if_stopped(data)
+                stamp = stamp_from_cdr(data)
+                counter.add(stamp)
+                self._last_stamp_ns[topic] = max(self._last_stamp_ns[topic], stamp)
+            elif statuses:
+                self._end_if_stopped(statuses)
             self.last_message_s = time.monotonic()
             if self.first_message_s is None:
                 self.first_message_s = self.last_message_s
 
         return record
 
-    def _end_if_stopped(self, data: bytes) -> None:
-        """A run whose vehicle stopped early ends at the simulator's last sample."""
-        samples = stopped_samples(parse_diagnostics(data))
+    def _end_if_stopped(self, statuses: list[Status]) -> None:
+        """A run that stopped early (vehicle, or signal) ends at the simulator's last sample."""
+        samples = stopped_samples(statuses)
         if samples is not None:
-            for counter in self.counters.values():
-                counter.end_at(samples)
-            self.get_logger().error(f'the vehicle stopped after {samples} samples')
+            self._end_at(samples)
+            self.get_logger().warning(f'the run stopped after {samples} samples')
+
+    def _end_at(self, samples: int) -> None:
+        for counter in self.counters.values():
+            counter.end_at(samples)
+        self.run_samples = samples
+
+    def interrupted(self) -> None:
+        """Stopped by a signal: end the run at the simulator's last sample if it said so.
+
+        Else (only the recorder was stopped) each topic ends at its last sample that arrived,
+        which is what was published of it (the estimates lag by the filter's delay); the bag
+        records where as the recorder's own status.
+        """
+        if self.run_samples < self.scenario.run.samples or self.complete:
+            return  # the simulator's final status arrived, or nothing is missing
+        period = self.scenario.run.period_ns
+        ends = {t: stamp // period + 1 for t, stamp in self._last_stamp_ns.items()}
+        samples = max(ends.values())
+        if samples <= 0:
+            return
+        stamp = (samples - 1) * period
+        s_m = self.scenario.run.speed_m_s * stamp * 1e-9
+        status = Status(
+            name=RECORDER_STATUS,
+            level=StatusLevel.WARN,
+            message=f'stopped: interrupted at s = {s_m:.1f} m',
+            values={'samples': str(samples), 'planned_samples': str(self.scenario.run.samples)},
+            hardware_id=self.vehicle,
+        )
+        self.recorder.write(DIAGNOSTICS.name, diagnostics_cdr(stamp, [status]))
+        for topic, counter in self.counters.items():
+            counter.end_at(max(ends[topic], 1))
+        self.run_samples = samples
+        self.get_logger().warning(f'{status.message}: the run ends after {samples} samples')
 
     @property
     def complete(self) -> bool:
@@ -161,12 +222,13 @@ class ComparatorNode(Node):
         return self.complete_s is not None
 
     def throughput(self) -> dict[str, Any]:
-        """Wall time from the first message to the last sample, and the real-time factor."""
+        """Wall time from the first message to the last sample, and the real-time factor of
+        the recorded span (the run's samples, fewer than planned if it stopped early)."""
         if self.first_message_s is None:
             return {'throughput': None}
         end = self.complete_s or self.last_message_s
         wall = max(end - self.first_message_s, 1e-9)
-        duration = self.scenario.run.samples * self.scenario.run.period_ns * 1e-9
+        duration = self.run_samples * self.scenario.run.period_ns * 1e-9
         return {
             'throughput': {
                 'wall_s': wall,
@@ -178,6 +240,10 @@ class ComparatorNode(Node):
     def idle_s(self) -> float:
         """Wall time since the last message [s]."""
         return time.monotonic() - self.last_message_s
+
+    def release(self) -> None:
+        """Unlock the run folder (another run may replace it from now on)."""
+        self._lock.release()
 
     def finalize(self, publish: bool = True) -> dict[str, Any]:
         """Close the bag, write the report, publish the verdicts; idempotent."""
@@ -208,40 +274,50 @@ class ComparatorNode(Node):
                 f'duplicated {self.report["duplicated"]}, out of order {self.report["out_of_order"]}'
             )
             if publish and rclpy.ok():
-                stamp = (self.scenario.run.samples - 1) * self.scenario.run.period_ns
-                self._verdicts.publish(diagnostics_msg(stamp, verdict_statuses(self.report)))
+                stamp = (self.run_samples - 1) * self.scenario.run.period_ns
+                self._verdicts.publish(
+                    diagnostics_msg(stamp, verdict_statuses(self.report), self.vehicle)
+                )
                 self._verdicts.wait_for_all_acked(rclpy.duration.Duration(seconds=5.0))
         return self.report
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Console entry point (``vmv-comparator``, ``ros2 run virtual_measurement_vehicle comparator``)."""
+    """Console entry point (``vmv-comparator``, ``ros2 run virtual_measurement_vehicle comparator``).
+
+    0 when the report is written, SIGINT/SIGTERM included; 2 on bad input.
+    """
     if node_help('comparator', __doc__ or '', argv):
         return 0
-    rclpy.init(args=argv)
+    stop = init_node(argv)
     node: ComparatorNode | None = None
-    interrupted = False
     try:
         node = ComparatorNode()
         executor = EventsExecutor(context=node.context)
         executor.add_node(node)
         timeout = node.scenario.comparator.idle_timeout_s
-        while rclpy.ok() and not node.complete and node.idle_s() < timeout:
+        while not stop.is_set() and not node.complete and node.idle_s() < timeout:
             executor.spin_once(timeout_sec=0.1)
-        # estimator status and simulator's last diagnostics may still be in flight
-        settle = time.monotonic() + 0.5
-        while rclpy.ok() and time.monotonic() < settle:
-            executor.spin_once(timeout_sec=0.05)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        interrupted = True
-    except ValueError as error:
+        # the estimator's flush and status, the simulator's last diagnostics may be in flight
+        _settle(executor, 1.5 if stop.is_set() else 0.5)
+        if stop.is_set():
+            node.interrupted()
+        node.finalize()
+    except (ValueError, PipelineError) as error:
         print(f'comparator: {error}', file=sys.stderr)
         return 2
     finally:
-        if node is not None:
-            node.finalize(publish=not interrupted)
+        if node is not None and node.report is None:
+            node.finalize(publish=False)  # whatever ended the loop, the bag is closed
+            node.release()
         rclpy.try_shutdown()
-    return 130 if interrupted else 0
+    return 0
+
+
+def _settle(executor: Any, seconds: float) -> None:
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
 
 
 if __name__ == '__main__':

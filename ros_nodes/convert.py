@@ -21,6 +21,7 @@ __all__ = [
     'diagnostics_msg',
     'estimate_qos',
     'node_help',
+    'vehicle_id',
 ]
 
 _PARAMETER_TYPES = {
@@ -54,8 +55,21 @@ def _time(stamp: int) -> Time:
     return Time(sec=sec, nanosec=nanosec)
 
 
-def diagnostics_msg(stamp: int, statuses: list[Status]) -> DiagnosticArray:
-    """diagnostic_msgs/DiagnosticArray of statuses."""
+def vehicle_id(node: Node) -> str:
+    """The ``hardware_id`` of the statuses of the vehicle a node belongs to: 'vmv' in the root
+    namespace (as offline runs write), 'vmv/car2' under ``__ns:=/car2``.
+
+    /diagnostics is global, so several namespaced pipelines share it; each node keeps only the
+    statuses of its own vehicle.
+    """
+    namespace = node.get_namespace().rstrip('/')
+    return f'vmv{namespace}'
+
+
+def diagnostics_msg(
+    stamp: int, statuses: list[Status], hardware_id: str | None = None
+) -> DiagnosticArray:
+    """diagnostic_msgs/DiagnosticArray of statuses (``hardware_id``, if given, for all)."""
     msg = DiagnosticArray()
     msg.header.stamp = _time(stamp)
     msg.status = [
@@ -63,7 +77,7 @@ def diagnostics_msg(stamp: int, statuses: list[Status]) -> DiagnosticArray:
             level=bytes([s.level]),
             name=s.name,
             message=s.message,
-            hardware_id=s.hardware_id,
+            hardware_id=hardware_id or s.hardware_id,
             values=[KeyValue(key=k, value=v) for k, v in s.values.items()],
         )
         for s in statuses
@@ -71,15 +85,21 @@ def diagnostics_msg(stamp: int, statuses: list[Status]) -> DiagnosticArray:
     return msg
 
 
-def declare_scenario(node: Node) -> Scenario:
+def declare_scenario(node: Node, mutable: frozenset[str] = frozenset()) -> Scenario:
     """Declare every scenario parameter on ``node`` and return the validated scenario.
 
-    Raises ScenarioError (a ValueError) naming the parameter when a value is wrong.
+    The parameters are read-only (``ros2 param set`` is refused with the reason), except those
+    in ``mutable``, which the node applies while it runs. Raises ScenarioError (a ValueError)
+    naming the parameter when a value is wrong.
     """
     values: dict[str, Any] = {}
     for name, spec in SCHEMA.items():
         descriptor = ParameterDescriptor(
-            name=name, type=_PARAMETER_TYPES[spec.kind], description=spec.description
+            name=name,
+            type=_PARAMETER_TYPES[spec.kind],
+            description=spec.description
+            + ('' if name in mutable else ' (read-only: fixed when the node starts)'),
+            read_only=name not in mutable,
         )
         if spec.range is not None and spec.kind is float:
             low, high = spec.range

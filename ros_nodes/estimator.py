@@ -3,6 +3,9 @@
 Publishes track/estimate (``header.stamp`` = the time the leading wheelset was at that s, so the
 delayed estimate lines up with track/truth) and its health on /diagnostics. The method is
 ``estimator.method`` (raw | kinematic); gauge is published as NaN: not observable by these methods.
+It ends when the last sample of the run arrived, or the simulator said the run stopped early
+(statuses of its own vehicle only: ``hardware_id``); on SIGINT/SIGTERM it flushes the filter,
+publishes what it has and exits 0.
 """
 
 import sys
@@ -12,13 +15,20 @@ from typing import Any
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry as OdometryMsg
-from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from bags import joints_cdr, parse_diagnostics, parse_joints, parse_odometry
-from ros_nodes.convert import data_qos, declare_scenario, diagnostics_msg, estimate_qos, node_help
+from ros_nodes.convert import (
+    data_qos,
+    declare_scenario,
+    diagnostics_msg,
+    estimate_qos,
+    node_help,
+    vehicle_id,
+)
+from ros_nodes.pacing import init_node
 from vmv.estimators import streaming_estimator
 from vmv.messages import estimate_record, estimator_status, stopped_samples
 
@@ -31,6 +41,7 @@ class EstimatorNode(Node):
     def __init__(self, **node_kwargs: object) -> None:
         super().__init__('estimator', **node_kwargs)  # type: ignore[arg-type]
         self.scenario = declare_scenario(self)
+        self.vehicle = vehicle_id(self)
         self.estimator = streaming_estimator(self.scenario)
         run = self.scenario.run
         self._last_stamp_ns = (run.samples - 1) * run.period_ns
@@ -72,7 +83,8 @@ class EstimatorNode(Node):
         self._pair(odometry.stamp_ns)
 
     def _on_diagnostics(self, data: bytes) -> None:
-        samples = stopped_samples(parse_diagnostics(data))
+        statuses = [s for s in parse_diagnostics(data) if s.hardware_id == self.vehicle]
+        samples = stopped_samples(statuses)
         if samples is None:
             return
         self._last_stamp_ns = (samples - 1) * self.scenario.run.period_ns
@@ -98,8 +110,11 @@ class EstimatorNode(Node):
             self._estimates.publish(joints_cdr(estimate_record(estimate)))
         self.published += len(estimates)
 
-    def finish(self) -> None:
-        """Flush the filter, publish the last estimates and the estimator's status."""
+    def finish(self, wait_s: float | None = None) -> None:
+        """Flush the filter, publish the last estimates and the estimator's status.
+
+        Waits up to ``wait_s`` (default ``pipeline.subscriber_timeout_s``) for the recorder.
+        """
         if self.done:
             return
         self._publish(self.estimator.flush())
@@ -107,15 +122,16 @@ class EstimatorNode(Node):
             self.scenario.estimator.method, self.estimator.delay_m, self.published, self.gaps
         )
         stamp = self._previous_ns or 0
-        self._diagnostics.publish(diagnostics_msg(stamp, [status]))
-        deadline = time.monotonic() + self.scenario.pipeline.subscriber_timeout_s
+        self._diagnostics.publish(diagnostics_msg(stamp, [status], self.vehicle))
+        wait_s = self.scenario.pipeline.subscriber_timeout_s if wait_s is None else wait_s
+        deadline = time.monotonic() + wait_s
         while (
             self._estimates.get_subscription_count() < self.scenario.pipeline.min_subscribers
             and time.monotonic() < deadline
         ):
             time.sleep(0.05)
         for publisher in (self._estimates, self._diagnostics):
-            publisher.wait_for_all_acked(rclpy.duration.Duration(seconds=30.0))
+            publisher.wait_for_all_acked(rclpy.duration.Duration(seconds=min(wait_s, 30.0)))
         self.get_logger().info(f'published {self.published} estimates')
         self.done = True
 
@@ -124,16 +140,19 @@ def main(argv: list[str] | None = None) -> int:
     """Console entry point (``vmv-estimator``, ``ros2 run virtual_measurement_vehicle estimator``)."""
     if node_help('estimator', __doc__ or '', argv):
         return 0
-    rclpy.init(args=argv)
+    stop = init_node(argv)
     try:
         node = EstimatorNode()
         executor = EventsExecutor(context=node.context)
         executor.add_node(node)
-        while rclpy.ok() and not node.done:
+        while not stop.is_set() and not node.done:
             executor.spin_once(timeout_sec=0.1)
+        if not node.done:  # stopped by a signal: the simulator's last status may be in flight
+            deadline = time.monotonic() + 0.5
+            while time.monotonic() < deadline and not node.done:
+                executor.spin_once(timeout_sec=0.05)
+            node.finish(wait_s=2.0)
         return 0
-    except (KeyboardInterrupt, ExternalShutdownException):
-        return 130
     except ValueError as error:
         print(f'estimator: {error}', file=sys.stderr)
         return 2

@@ -1,29 +1,85 @@
-"""What the publishing nodes (simulator, replay) share: waiting for subscribers, pacing, acks."""
+"""What the vmv node processes share: signals, spinning while they work, pacing, acknowledgement.
 
+Every node answers ``ros2 param``, ``ros2 node info`` and its services while it works: the
+publishing nodes (simulator, replay) spin an executor in a background thread during their publish
+loops. SIGINT and SIGTERM (Ctrl-C, ``ros2 launch`` shutting down) do not kill a node mid-write:
+they set a stop event, the node ends its run cleanly (last status, bag, report) and exits 0.
+"""
+
+import signal
 import sys
+import threading
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager
+from types import FrameType
 from typing import Any, Protocol
 
 import rclpy
 from rclpy.duration import Duration
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
 from rclpy.publisher import Publisher
+from rclpy.signals import SignalHandlerOptions
 
 from ros_nodes.convert import node_help
 
-__all__ = ['Source', 'all_acked', 'pace', 'run_source', 'wait_for']
+__all__ = ['Pacer', 'Source', 'all_acked', 'init_node', 'run_source', 'spinning', 'wait_for']
 
 
 class Source(Protocol):
     """A node that publishes a whole run in :meth:`run` and says whether it was all delivered."""
 
-    def run(self) -> bool: ...
+    def run(self, stop: threading.Event) -> bool: ...
 
     def destroy_node(self) -> Any: ...
 
 
-def wait_for(missing: Callable[[], list[str]], timeout_s: float, logger: Any) -> bool:
-    """Poll ``missing()`` until it is empty; say who is missing every 5 s and at the timeout."""
+def init_node(argv: list[str] | None) -> threading.Event:
+    """``rclpy.init`` with vmv's own SIGINT/SIGTERM handling; the returned event is set on either.
+
+    rclpy's handlers would shut the context down at once, so a node could no longer publish its
+    last status nor log; vmv's let the node finish its run and exit with status 0.
+    """
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    stop = threading.Event()
+
+    def on_signal(signum: int, frame: FrameType | None) -> None:
+        stop.set()
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, on_signal)
+    return stop
+
+
+@contextmanager
+def spinning(node: Node) -> Iterator[None]:
+    """Spin ``node`` in a background thread (parameter and other services) while the body runs."""
+    executor = SingleThreadedExecutor(context=node.context)
+    executor.add_node(node)
+    done = threading.Event()
+
+    def spin() -> None:
+        while not done.is_set() and node.context.ok():
+            executor.spin_once(timeout_sec=0.1)
+
+    thread = threading.Thread(target=spin, name=f'{node.get_name()}-spin', daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        done.set()
+        thread.join(timeout=5.0)
+        executor.shutdown(timeout_sec=1.0)
+
+
+def wait_for(
+    missing: Callable[[], list[str]], timeout_s: float, logger: Any, stop: threading.Event
+) -> bool:
+    """Poll ``missing()`` until it is empty; say who is missing every 5 s and at the timeout.
+
+    False on the timeout or when ``stop`` is set.
+    """
     deadline = time.monotonic() + timeout_s
     said = time.monotonic()
     while names := missing():
@@ -36,16 +92,54 @@ def wait_for(missing: Callable[[], list[str]], timeout_s: float, logger: Any) ->
         if now - said > 5.0:
             logger.info(f'waiting for subscribers: {", ".join(names)}')
             said = now
-        time.sleep(0.05)
+        if stop.wait(0.05):
+            return False
     return True
 
 
-def pace(start_s: float, offset_s: float, rate: float) -> None:
-    """Sleep until ``start_s + offset_s/rate`` on the monotonic clock (``rate`` 0: no pacing)."""
-    if rate > 0:
-        delay = start_s + offset_s / rate - time.monotonic()
-        if delay > 0:
-            time.sleep(delay)
+class Pacer:
+    """Releases simulated times ``offset_s`` at ``rate`` times wall time; the rate may change.
+
+    ``rate`` 0 means unpaced. A new rate (``ros2 param set``) applies from the sample last
+    released, so the run neither jumps nor stalls.
+    """
+
+    def __init__(self, rate: float, stop: threading.Event) -> None:
+        self._lock = threading.Lock()
+        self._rate = rate
+        self._stop = stop
+        self._anchor: tuple[float, float] | None = None  # (wall [s], simulated offset [s])
+        self._last_s = 0.0
+
+    def restart(self) -> None:
+        """The next released time starts a new pass (a replay loop)."""
+        with self._lock:
+            self._anchor = None
+
+    def set_rate(self, rate: float) -> None:
+        """Pace at ``rate`` from now on."""
+        with self._lock:
+            if self._anchor is not None:
+                self._anchor = (time.monotonic(), self._last_s)
+            self._rate = rate
+
+    def wait(self, offset_s: float) -> bool:
+        """Sleep until ``offset_s`` is due; False (at once) if the run is to stop."""
+        while not self._stop.is_set():
+            with self._lock:
+                if self._anchor is None:
+                    self._anchor = (time.monotonic(), offset_s)
+                wall_s, start_s = self._anchor
+                delay = (
+                    wall_s + (offset_s - start_s) / self._rate - time.monotonic()
+                    if self._rate > 0
+                    else 0.0
+                )
+                if delay <= 0:
+                    self._last_s = offset_s
+                    return True
+            self._stop.wait(min(delay, 0.1))  # a rate change is seen within 0.1 s
+        return False
 
 
 def all_acked(publishers: Iterable[Publisher], timeout_s: float = 30.0) -> bool:
@@ -56,18 +150,17 @@ def all_acked(publishers: Iterable[Publisher], timeout_s: float = 30.0) -> bool:
 def run_source(
     name: str, doc: str, factory: Callable[[], Source], argv: list[str] | None, scenario: bool
 ) -> int:
-    """``main()`` of a publishing node: 0 if everything was delivered, 1 if not, 2 on bad input."""
+    """``main()`` of a publishing node: 0 if everything was delivered or the run was stopped by
+    SIGINT/SIGTERM, 1 if not delivered, 2 on bad input."""
     if node_help(name, doc, argv, scenario=scenario):
         return 0
-    rclpy.init(args=argv)
+    stop = init_node(argv)
     try:
         node = factory()
         try:
-            return 0 if node.run() else 1
+            return 0 if node.run(stop) else 1
         finally:
             node.destroy_node()
-    except KeyboardInterrupt:
-        return 130
     except ValueError as error:
         print(f'{name}: {error}', file=sys.stderr)
         return 2

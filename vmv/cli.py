@@ -53,9 +53,11 @@ def _headline(folder: Path, report: dict[str, Any]) -> str:
     ]
     if report.get('stopped'):
         lines.append(
-            f'  THE VEHICLE STOPPED after {report["samples"]} of {report["planned_samples"]} '
+            f'  THE RUN STOPPED after {report["samples"]} of {report["planned_samples"]} '
             f'samples: {report["stopped"]}'
         )
+    if 'error' in report:  # too little was recorded to score
+        return '\n'.join([*lines, f'  no metrics: {report["error"]}'])
     response = report['response']
     if response.get('kind') is not None:
         lines.append(
@@ -115,9 +117,18 @@ def _cmd_replay(args: argparse.Namespace) -> int:
     if not (bag / 'metadata.yaml').is_file():
         raise PipelineError(f'{bag} is not a rosbag2 directory (no metadata.yaml)')
     if not args.estimate:
-        ros_args = ['--ros-args', '-p', f'bag:={bag.resolve()}', '-p', f'rate:={args.rate!r}']
+        parameters = {
+            'bag': str(bag.resolve()),
+            'rate': repr(args.rate),
+            'min_subscribers': str(args.wait_for_subscribers),
+            'start_offset_s': repr(args.start_offset),
+            'loop': str(args.loop).lower(),
+        }
         if args.topics:
-            ros_args += ['-p', f'topics:=[{",".join(args.topics)}]']
+            parameters['topics'] = f'[{",".join(args.topics)}]'
+        ros_args = ['--ros-args']
+        for name, value in parameters.items():
+            ros_args += ['-p', f'{name}:={value}']
         run_nodes([('replay', ros_args)], dds_environment(), 1e9, sys.stdout)
         return 0
     recorded = read_run_bag(bag).custom_data.get('vmv/scenario')
@@ -252,6 +263,21 @@ def _parser() -> argparse.ArgumentParser:
         '--rate', type=float, default=1.0, help='speed-up (0: as fast as possible)'
     )
     replay.add_argument('--topics', nargs='+', help='replay only these topics')
+    replay.add_argument(
+        '--wait-for-subscribers',
+        type=int,
+        default=0,
+        metavar='N',
+        help='wait until each replayed topic has N subscribers (default 0: publish at once)',
+    )
+    replay.add_argument('--loop', action='store_true', help='play again until interrupted')
+    replay.add_argument(
+        '--start-offset',
+        type=float,
+        default=0.0,
+        metavar='S',
+        help='start S seconds into the bag',
+    )
     replay.add_argument(
         '--estimate',
         action='store_true',

@@ -12,6 +12,7 @@ from sim_core import RunRecord
 
 __all__ = [
     'ESTIMATE_JOINTS',
+    'RECORDER_STATUS',
     'RUN_STATUS',
     'STEP_TOPICS',
     'TRACK_JOINTS',
@@ -142,22 +143,31 @@ def health_statuses(record: RunRecord, first: int, last: int) -> list[Status]:
 
 #: Status of the simulator's progress; ``samples`` is what it publishes in all.
 RUN_STATUS = 'vmv/simulator/run'
+#: The recorder's own account of a run it was stopped in (written into its bag, not published).
+RECORDER_STATUS = 'vmv/comparator/run'
 
 
-def run_status(record: RunRecord, published: int) -> Status:
+def run_status(record: RunRecord, published: int, interrupted_at_m: float | None = None) -> Status:
     """Progress of the simulator: samples published out of the record's total.
 
     A run the vehicle stopped early (derailment, flange climb, wheel lift) ends with an ERROR
     status whose message says where and why, and ``samples`` is the record's (fewer than
-    ``planned_samples``): the comparator and the estimator end the run there.
+    ``planned_samples``): the comparator and the estimator end the run there. A run stopped
+    by a signal (``interrupted_at_m``, the distance of the last sample published) ends with a
+    WARN status ``stopped: interrupted at s = ... m`` and ``samples`` = ``published``.
     """
-    total = record.samples
-    done = published >= total
-    stopped = done and bool(record.stopped)
+    total, done = record.samples, published >= record.samples
+    if interrupted_at_m is not None:
+        total, level = published, StatusLevel.WARN
+        message = f'stopped: interrupted at s = {interrupted_at_m:.1f} m'
+    elif done and record.stopped:
+        level, message = StatusLevel.ERROR, f'stopped: {record.stopped}'
+    else:
+        level, message = StatusLevel.OK, 'finished' if done else 'running'
     return Status(
         name=RUN_STATUS,
-        level=StatusLevel.ERROR if stopped else StatusLevel.OK,
-        message=f'stopped: {record.stopped}' if stopped else 'finished' if done else 'running',
+        level=level,
+        message=message,
         values={
             'samples_published': str(published),
             'samples': str(total),
@@ -168,9 +178,12 @@ def run_status(record: RunRecord, published: int) -> Status:
 
 
 def stop_status(statuses: list[Status]) -> Status | None:
-    """The simulator's final run status of a run whose vehicle stopped early; else None."""
+    """The final run status of a run that stopped early (the vehicle, or a signal); else None.
+
+    The simulator's, or the recorder's when only the recorder was stopped.
+    """
     for status in statuses:
-        if status.name == RUN_STATUS and status.message.startswith('stopped: '):
+        if status.name in (RUN_STATUS, RECORDER_STATUS) and status.message.startswith('stopped: '):
             return status
     return None
 

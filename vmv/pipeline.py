@@ -6,7 +6,6 @@ command line works (for offline runs) where rclpy is not installed.
 
 import json
 import os
-import random
 import signal
 import subprocess
 import sys
@@ -26,10 +25,10 @@ NODES = ('comparator', 'estimator', 'simulator')
 
 
 def dds_environment(base: dict[str, str] | None = None) -> dict[str, str]:
-    """Environment for the nodes: DDS on loopback always, a domain of its own unless one is set."""
+    """Environment for the nodes: DDS on loopback always, the caller's ROS_DOMAIN_ID (none set:
+    ROS's default, 0, as for ``ros2 run``, so ``ros2 topic echo`` in another shell sees it)."""
     env = dict(os.environ if base is None else base)
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'  # never beyond this machine
-    env.setdefault('ROS_DOMAIN_ID', str(random.SystemRandom().randint(1, 100)))
     # each node is single-threaded: a BLAS thread pool per process only fights for the cores
     env.setdefault('OPENBLAS_NUM_THREADS', '1')
     # Unbuffered output so that progress lines arrive while the run goes on.
@@ -63,11 +62,14 @@ def run_nodes(
 ) -> None:
     """Start ``(node module, arguments)`` in order, wait for them in reverse, stop them cleanly.
 
-    Raises PipelineError if one exits with a non-zero status or they do not all finish in time.
+    Ctrl-C or SIGTERM of this process is passed on as SIGINT: the nodes end their run (bag,
+    report) and exit 0, and this returns as if the run had ended. Raises PipelineError if a node
+    exits with a non-zero status or they do not all finish in time.
     """
     processes: dict[str, subprocess.Popen[str]] = {}
     threads = []
     deadline = time.monotonic() + timeout_s
+    previous = signal.signal(signal.SIGTERM, signal.default_int_handler)
     try:
         for name, args in launches:
             command: Sequence[str] = [sys.executable, '-m', f'ros_nodes.{name}', *args]
@@ -89,7 +91,17 @@ def run_nodes(
                 raise PipelineError(f'{name} did not finish within {timeout_s:.0f} s') from error
             if code != 0:
                 raise PipelineError(f'{name} exited with status {code}')
+    except KeyboardInterrupt:
+        sink.write('vmv: interrupted; the nodes end their run\n')
+        for process in processes.values():
+            if process.poll() is None:
+                process.send_signal(signal.SIGINT)
+        for name, process in processes.items():
+            _stop(process, grace_s=15.0)
+            if process.returncode != 0:
+                raise PipelineError(f'{name} exited with status {process.returncode}') from None
     finally:
+        signal.signal(signal.SIGTERM, previous)
         for process in processes.values():
             _stop(process, grace_s=10.0)
         for thread in threads:
@@ -135,7 +147,7 @@ def run_dds(
     out.write(
         f'vmv: {scenario.name}: {scenario.run.distance_m:g} m at {scenario.run.speed_m_s:g} m/s '
         f'({scenario.run.distance_m / scenario.run.speed_m_s:.1f} s simulated, real-time factor '
-        f'{rtf:g}), ROS_DOMAIN_ID={env["ROS_DOMAIN_ID"]}, discovery '
+        f'{rtf:g}), ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0 (default)")}, discovery '
         f'{env["ROS_AUTOMATIC_DISCOVERY_RANGE"]}\n'
     )
     launches = [(name, ros_args) for name in NODES]
@@ -181,11 +193,13 @@ def replay_dds(
         '-p',
         'estimators:=1',
         '-p',
+        'min_subscribers:=1',
+        '-p',
         'exclude_topics:=[/track/estimate]',
     ]
     out.write(
         f'vmv: replaying {bag} at rate {rate:g} into estimator and comparator, '
-        f'ROS_DOMAIN_ID={env["ROS_DOMAIN_ID"]}\n'
+        f'ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0 (default)")}\n'
     )
     launches = [('comparator', node_args), ('estimator', node_args), ('replay', replay_args)]
     run_nodes(launches, env, timeout_s or _default_timeout(scenario, rate), out)

@@ -59,30 +59,6 @@ def test_replayed_run_re_estimated_gives_the_same_metrics(tmp_path: Path, ros_do
     assert replayed['estimators']['kinematic']['source'] == '/track/estimate'
 
 
-def test_replay_into_an_empty_graph_says_so(tmp_path: Path, ros_domain: int) -> None:
-    scenario = scenario_from_flat(
-        {'scenario': 'lonely', 'run.distance_m': 100.0, 'track.run_in_m': 5.0}
-    )
-    folder, _ = run_offline(scenario, tmp_path)
-    result = subprocess.run(
-        [
-            sys.executable,
-            '-m',
-            'ros_nodes.replay',
-            '--ros-args',
-            '-p',
-            f'bag:={folder / "bag"}',
-            '-p',
-            'subscriber_timeout_s:=1.0',
-        ],
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
-    assert result.returncode == 1
-    assert 'nobody subscribes to: /clock' in result.stderr + result.stdout
-
-
 def test_replay_refuses_a_missing_bag(ros_domain: int, tmp_path: Path) -> None:
     result = subprocess.run(
         [
