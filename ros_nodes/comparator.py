@@ -307,8 +307,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f'comparator: {error}', file=sys.stderr)
         return 2
     finally:
-        if node is not None and node.report is None:
-            node.finalize(publish=False)  # whatever ended the loop, the bag is closed
+        if node is not None:
+            if node.report is None:
+                node.finalize(publish=False)  # whatever ended the loop, the bag is closed
             node.release()
         rclpy.try_shutdown()
     return 0

@@ -66,7 +66,7 @@ def run_nodes(
     report) and exit 0, and this returns as if the run had ended. Raises PipelineError if a node
     exits with a non-zero status or they do not all finish in time.
     """
-    processes: dict[str, subprocess.Popen[str]] = {}
+    processes: list[tuple[str, subprocess.Popen[str]]] = []
     threads = []
     deadline = time.monotonic() + timeout_s
     previous = signal.signal(signal.SIGTERM, signal.default_int_handler)
@@ -76,37 +76,37 @@ def run_nodes(
             process = subprocess.Popen(
                 command, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
             )
-            processes[name] = process
+            processes.append((name, process))
             assert process.stdout is not None
             thread = threading.Thread(
                 target=_forward, args=(name, process.stdout, sink), daemon=True
             )
             thread.start()
             threads.append(thread)
-        for name, _ in reversed(launches):
+        for name, process in reversed(processes):
             remaining = deadline - time.monotonic()
             try:
-                code = processes[name].wait(timeout=max(remaining, 0.1))
+                code = process.wait(timeout=max(remaining, 0.1))
             except subprocess.TimeoutExpired as error:
                 raise PipelineError(f'{name} did not finish within {timeout_s:.0f} s') from error
             if code != 0:
                 raise PipelineError(f'{name} exited with status {code}')
     except KeyboardInterrupt:
         sink.write('vmv: interrupted; the nodes end their run\n')
-        for process in processes.values():
+        for _, process in processes:
             if process.poll() is None:
                 process.send_signal(signal.SIGINT)
-        for name, process in processes.items():
+        for name, process in processes:
             _stop(process, grace_s=15.0)
             if process.returncode != 0:
                 raise PipelineError(f'{name} exited with status {process.returncode}') from None
     finally:
         signal.signal(signal.SIGTERM, previous)
-        for process in processes.values():
+        for _, process in processes:
             _stop(process, grace_s=10.0)
         for thread in threads:
             thread.join(timeout=2.0)
-        for process in processes.values():
+        for _, process in processes:
             if process.stdout is not None:
                 process.stdout.close()
 

@@ -1,4 +1,5 @@
-"""Ctrl-C or SIGTERM of the comparator mid-run finalises the bag and a report that shows the loss."""
+"""SIGINT/SIGTERM mid-run: every node exits 0, the report says where the run was stopped and counts
+losses only for what was published, with the throughput of the recorded span."""
 
 import json
 import os
@@ -24,12 +25,10 @@ SCENARIO = """\
     run: {distance_m: 1200.0}
     pipeline: {real_time_factor: 2.0}
 """
+NODES = ('comparator', 'estimator', 'simulator')
 
 
-@pytest.mark.parametrize('sig', [signal.SIGTERM, signal.SIGINT])
-def test_comparator_finalises_on_a_signal(
-    tmp_path: Path, ros_domain: int, sig: signal.Signals
-) -> None:
+def _start(tmp_path: Path) -> dict[str, subprocess.Popen[bytes]]:
     path = tmp_path / 's.yaml'
     path.write_text(SCENARIO)
     args = [
@@ -40,32 +39,77 @@ def test_comparator_finalises_on_a_signal(
         f'comparator.output_dir:={tmp_path / "runs"}',
     ]
     env = dds_environment()
-    nodes = {
+    return {
         name: subprocess.Popen(
             [sys.executable, '-m', f'ros_nodes.{name}', *args],
             env=env,
             stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL,
         )
-        for name in ('comparator', 'estimator', 'simulator')
+        for name in NODES
     }
+
+
+def _wait_half_way(folder: Path) -> None:
+    deadline = time.monotonic() + 60
+    while not (folder / 'bag').exists() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    # the run lasts 20 s of wall time at real-time factor 2: stop it about half way
+    time.sleep(8.0)
+
+
+def _kill_all(nodes: dict[str, subprocess.Popen[bytes]]) -> None:
+    for process in nodes.values():
+        if process.poll() is None:
+            os.kill(process.pid, signal.SIGKILL)
+            process.wait()
+
+
+@pytest.mark.parametrize('sig', [signal.SIGTERM, signal.SIGINT])
+def test_comparator_alone_stopped_ends_the_run_at_the_last_sample_it_got(
+    tmp_path: Path, ros_domain: int, sig: signal.Signals
+) -> None:
+    nodes = _start(tmp_path)
     try:
         folder = tmp_path / 'runs' / 'interrupted'
-        deadline = time.monotonic() + 60
-        while not (folder / 'bag').exists() and time.monotonic() < deadline:
-            time.sleep(0.1)
-        # the run lasts 20 s of wall time at real-time factor 2: stop it about half way
-        time.sleep(8.0)
+        _wait_half_way(folder)
         nodes['comparator'].send_signal(sig)
-        assert nodes['comparator'].wait(timeout=60) in (0, 130)
+        assert nodes['comparator'].wait(timeout=60) == 0
         report = json.loads((folder / 'report.json').read_text())
         bag = read_run_bag(folder / 'bag')
         received = bag.message_counts['/vehicle/measurement']
-        assert 0 < received < report['samples']
-        assert report['dropped'] >= report['samples'] - received
-        assert (folder / 'report.md').read_text().count('the run has losses') == 1
+        # the samples of the run are those published while it recorded, not the planned ones
+        assert 0 < received == report['samples'] < report['planned_samples']
+        assert report['stopped'].startswith('interrupted at s = ')
+        s_m = float(report['stopped'].split('=')[1].removesuffix(' m'))
+        assert s_m == pytest.approx((received - 1) * report['spacing_m'], abs=0.06)
+        assert (report['dropped'], report['duplicated'], report['out_of_order']) == (0, 0, 0)
+        assert 'the run has losses' not in (folder / 'report.md').read_text()
     finally:
-        for process in nodes.values():
-            if process.poll() is None:
-                os.kill(process.pid, signal.SIGKILL)
-                process.wait()
+        _kill_all(nodes)
+
+
+def test_ctrl_c_of_the_whole_pipeline_is_a_clean_stop(tmp_path: Path, ros_domain: int) -> None:
+    nodes = _start(tmp_path)
+    try:
+        folder = tmp_path / 'runs' / 'interrupted'
+        _wait_half_way(folder)
+        for process in nodes.values():  # what ros2 launch (and a terminal's Ctrl-C) does
+            process.send_signal(signal.SIGINT)
+        codes = {name: process.wait(timeout=60) for name, process in nodes.items()}
+        assert codes == dict.fromkeys(NODES, 0)
+        report = json.loads((folder / 'report.json').read_text())
+        bag = read_run_bag(folder / 'bag')
+        # the simulator said how many samples it published; all of them were recorded
+        assert report['stopped'].startswith('interrupted at s = ')
+        assert 0 < report['samples'] < report['planned_samples']
+        for topic in ('/vehicle/measurement', '/track/truth', '/track/estimate'):
+            assert bag.message_counts[topic] == report['samples'], topic
+            assert report['topics'][topic]['expected'] == report['samples']
+        assert (report['dropped'], report['duplicated'], report['out_of_order']) == (0, 0, 0)
+        # throughput of the recorded span: paced at 2, it cannot have run faster
+        throughput = report['throughput']
+        assert throughput['requested_real_time_factor'] == 2.0
+        assert 1.0 < throughput['real_time_factor'] < 2.2
+    finally:
+        _kill_all(nodes)
