@@ -15,6 +15,7 @@ recording keeps its QoS profiles, type hashes and custom data (the scenario) for
 """
 
 import time
+from io import BytesIO
 from pathlib import Path
 from types import TracebackType
 
@@ -32,16 +33,19 @@ from rosbags.interfaces import (
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.rosbag2.errors import WriterError
 from rosbags.rosbag2.metadata import dump_qos_v9
-from rosbags.rosbag2.storage_mcap import McapWriter
+from rosbags.rosbag2.storage_mcap import Channel, McapWriter, write_channel, write_string
 
 from bags.cdr import typestore
 from bags.errors import BagError
 from bags.loss import stamp_from_cdr
 from bags.topics import ESTIMATE, TOPICS, Topic
 
-__all__ = ['BagRecorder', 'recorded_qos']
+__all__ = ['BagRecorder', 'mark_jazzy', 'recorded_qos']
 
-_FOREVER = QosTime(sec=2147483647, nsec=4294967295)
+#: An infinite QoS duration as rosbag2 on Jazzy writes it (RMW_DURATION_INFINITE).
+_FOREVER = QosTime(sec=9223372036, nsec=854775807)
+#: The distribution written as ``ros_distro`` (rosbags would write 'rosbags').
+ROS_DISTRO = 'jazzy'
 #: Default bound on the log time one MCAP chunk spans (and so on what a SIGKILL loses) [ns].
 CHUNK_DURATION_NS = 1_000_000_000
 #: Default bound on the wall time between two flushes to the OS [s].
@@ -65,29 +69,64 @@ def recorded_qos(topic: Topic) -> Qos:
 
 
 class McapStorage:
-    """The three things vmv needs from rosbags' MCAP writer that rosbags does not expose.
+    """The things vmv needs from rosbags' MCAP writer that rosbags does not expose.
 
     This is the only place that touches rosbags internals (``Writer.storage``, an instance of
     ``rosbags.rosbag2.storage_mcap.McapWriter`` as of rosbags 0.11): closing the pending chunk
     before rosbags' own 1 MiB limit (``close_chunk()``, ``chunk``, ``bio``), naming the MCAP
-    file (``path``) and leaving channels without messages out of the Statistics record
-    (``channel_stats``). tests/bags/test_crash_safety.py checks each, so a rosbags upgrade that
-    changes them fails there and not in a recording.
+    file (``path``), leaving channels without messages out of the Statistics record
+    (``channel_stats``), and writing what rosbag2 on Jazzy writes where rosbags differs: the
+    channels' ``topic_type_hash`` metadata (``add_connection``, ``channels``, ``schemas``) and
+    ``ros_distro`` in the MCAP's rosbag2 metadata record (``close``).
+    tests/bags/test_crash_safety.py and tests/bags/test_jazzy_layout.py check each, so a rosbags
+    upgrade that changes them fails there and not in a recording.
     """
 
     __slots__ = ('_storage',)
 
     def __init__(self, writer: Writer) -> None:
         storage = writer.storage
+        needed = ('close_chunk', 'chunk', 'bio', 'channel_stats', 'channels', 'schemas', 'close')
         if not isinstance(storage, McapWriter) or not all(
-            hasattr(storage, name) for name in ('close_chunk', 'chunk', 'bio', 'channel_stats')
+            hasattr(storage, name) for name in needed
         ):
             raise BagError(
-                f'rosbags writer for {writer.path} has no MCAP storage with close_chunk(), '
-                f'chunk, bio and channel_stats (got {type(storage).__name__}); '
+                f'rosbags writer for {writer.path} has no MCAP storage with '
+                f'{", ".join(needed)} (got {type(storage).__name__}); '
                 'crash-safe recording needs rosbags 0.11'
             )
         self._storage = storage
+        close = storage.close
+
+        def add_connection(connection: Connection, offered_qos_profiles: str) -> None:
+            # rosbags' own add_connection, plus the type hash rosbag2 stores on every channel
+            metadata = BytesIO()
+            for key, value in (
+                ('offered_qos_profiles', offered_qos_profiles),
+                ('topic_type_hash', connection.digest),
+            ):
+                write_string(metadata, key)
+                write_string(metadata, value)
+            assert isinstance(connection.ext, ConnectionExtRosbag2)
+            channel = Channel(
+                connection.id,
+                connection.msgtype,
+                connection.topic,
+                connection.ext.serialization_format,
+                metadata.getvalue(),
+            )
+            storage.channels.append(channel)
+            storage.channel_stats[connection.id] = 0
+            write_channel(storage.chunk.bio, channel, storage.schemas)
+
+        def close_as_jazzy(version: int, metadata: str) -> None:
+            rosbags_distro = 'ros_distro: rosbags'
+            if rosbags_distro not in metadata:
+                raise BagError(f'rosbags wrote no {rosbags_distro!r} into {storage.path}')
+            close(version, metadata.replace(rosbags_distro, f'ros_distro: {ROS_DISTRO}'))
+
+        storage.add_connection = add_connection  # type: ignore[method-assign]
+        storage.close = close_as_jazzy  # type: ignore[method-assign]
 
     @property
     def path(self) -> Path:
@@ -167,7 +206,7 @@ def bag_metadata(
                 }
             ],
             'custom_data': dict(custom_data) or None,
-            'ros_distro': 'rosbags',
+            'ros_distro': ROS_DISTRO,
         }
     }
 
@@ -177,6 +216,13 @@ def write_metadata(path: Path, metadata: dict[str, object]) -> None:
     tmp = path / 'metadata.yaml.tmp'
     tmp.write_text(yaml.safe_dump(metadata, sort_keys=False))
     tmp.replace(path / 'metadata.yaml')
+
+
+def mark_jazzy(path: Path) -> None:
+    """Name the distribution in the metadata.yaml a rosbags writer closed in bag ``path``."""
+    metadata = yaml.safe_load((path / 'metadata.yaml').read_text())
+    metadata['rosbag2_bagfile_information']['ros_distro'] = ROS_DISTRO
+    write_metadata(path, metadata)
 
 
 class BagRecorder:
@@ -289,6 +335,7 @@ class BagRecorder:
             self._storage.drop_empty_channel_counts()
             self._storage = None
             self._writer.close()
+            mark_jazzy(self.path)
 
     def __enter__(self) -> 'BagRecorder':
         self.open()

@@ -29,7 +29,7 @@ from rosbags.typesys import (
 )
 
 from bags.errors import BagError
-from bags.recorder import McapStorage
+from bags.recorder import McapStorage, mark_jazzy
 from bags.scan import McapScan, find_mcap, mcap_problem, metadata_files, read_metadata
 
 __all__ = ['RepairReport', 'repair_bag']
@@ -202,6 +202,7 @@ def repair_bag(bag: Path) -> RepairReport:
                 writer.set_custom_data(key, value)
             storage.drop_empty_channel_counts()
             writer.close()
+            mark_jazzy(work)
             if backup.exists() or (bag / 'metadata.yaml.orig').exists():
                 raise BagError(
                     f'{backup} or metadata.yaml.orig already exists in {bag} (kept by an '

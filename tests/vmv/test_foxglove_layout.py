@@ -39,4 +39,8 @@ def test_layout_paths_point_at_the_joints_their_labels_name() -> None:
             assert path['timestampMethod'] == 'headerStamp'  # delayed estimates line up
             checked += 1
     assert checked == 8
+    # panel titles under the key Foxglove reads today ('title' is deprecated)
+    titled = [c for c in layout['configById'].values() if 'foxglovePanelTitle' in c]
+    assert len(titled) == 3
+    assert all('title' not in c for c in layout['configById'].values())
     assert layout['configById']['DiagnosticSummary!vmv']['topicToRender'] == '/diagnostics'
