@@ -8,6 +8,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.utilities import remove_ros_args
 
@@ -109,11 +110,19 @@ def declare_scenario(node: Node, mutable: frozenset[str] = frozenset()) -> Scena
             descriptor.integer_range = [
                 IntegerRange(from_value=int(low), to_value=int(high), step=1)
             ]
+        override = node._parameter_overrides.get(name)  # what the params file or -p gave
+        given = override.value if override is not None else None
+        if spec.kind is float and type(given) is int:
+            # ROS reads `240` as an integer; vmv's scenario files take it as 240.0, so do the nodes
+            node._parameter_overrides[name] = Parameter(name, value=float(given))
         try:
             parameter = node.declare_parameter(name, spec.default, descriptor)
-        except (InvalidParameterValueException, InvalidParameterTypeException) as error:
-            override = node._parameter_overrides.get(name)  # what the params file or -p gave
-            given = override.value if override is not None else None
+        except InvalidParameterTypeException as error:
+            kind = spec.kind.__name__
+            raise ScenarioError(
+                f'{name} must be of type {kind}, got {given!r} ({type(given).__name__})'
+            ) from error
+        except InvalidParameterValueException as error:
             expected = (
                 f'in [{spec.range[0]:g}, {spec.range[1]:g}]' if spec.range else spec.kind.__name__
             )

@@ -31,6 +31,7 @@ from sim_core.random_track import RandomTrack
 from sim_core.track import TrackModel
 from vmv.errors import ScenarioError
 from vmv.estimators import METHOD_NAMES, STREAMING
+from vmv.params_yaml import load_params_yaml
 
 __all__ = [
     'SCHEMA',
@@ -365,6 +366,14 @@ def _coerce(spec: ParameterSpec, value: Any) -> Any:
     return value
 
 
+def _check_range(spec: ParameterSpec, value: Any) -> None:
+    """The range declared to ROS: a node refuses a value outside it with this message."""
+    if spec.range is not None and not spec.range[0] <= value <= spec.range[1]:
+        raise ScenarioError(
+            f'{spec.name} must be in [{spec.range[0]:g}, {spec.range[1]:g}], got {value!r}'
+        )
+
+
 def scenario_from_flat(values: dict[str, Any]) -> Scenario:
     """Validated scenario from dotted parameter names; missing keys take their defaults."""
     unknown = sorted(set(values) - set(SCHEMA) - _ROS_BUILTINS)
@@ -383,6 +392,8 @@ def scenario_from_flat(values: dict[str, Any]) -> Scenario:
             sections[section] = cls(**kwargs)
         except ValueError as error:
             raise ScenarioError(f'{section}.{error}') from error
+    for name, value in merged.items():  # after the physics checks, whose messages say more
+        _check_range(SCHEMA[name], value)
     try:
         return Scenario(
             name=merged['scenario'],
@@ -428,7 +439,7 @@ def load_scenario(path: Path) -> Scenario:
 def parse_scenario(text: str, path: str = '<scenario>') -> Scenario:
     """Validate scenario text (as a file or a bag's ``vmv/scenario`` custom data holds it)."""
     try:
-        document = yaml.safe_load(text)
+        document = load_params_yaml(text)  # scalars typed as ROS's own parser types them
     except yaml.YAMLError as error:
         raise ScenarioError(f'{path} is not valid YAML: {error}') from error
     if not isinstance(document, dict):

@@ -116,3 +116,34 @@ def test_a_run_whose_vehicle_stops_ends_at_the_event_without_losses(
     assert (report['dropped'], report['duplicated'], report['out_of_order']) == (0, 0, 0)
     bag = read_run_bag(folder / 'bag')
     assert bag.message_counts['/track/estimate'] == report['samples']
+
+
+def test_node_reads_a_params_file_as_the_scenario_loader_does(
+    tmp_path: Path, ros_domain: int
+) -> None:
+    """`240` (a ROS integer) for a double, `1.2e3` (a ROS double): the node and
+    `vmv scenario --check` agree on both, and on the refusal of a value out of range."""
+    path = tmp_path / 'ints.yaml'
+    path.write_text('/**:\n  ros__parameters:\n    run: {distance_m: 240, speed_m_s: 3e1}\n')
+    context = Context()
+    rclpy.init(args=['vmv', '--ros-args', '--params-file', str(path)], context=context)
+    try:
+        node = SimulatorNode(context=context)
+        try:
+            assert node.scenario == load_scenario(path)
+            assert (node.scenario.run.distance_m, node.scenario.run.speed_m_s) == (240.0, 30.0)
+        finally:
+            node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
+    path.write_text('/**:\n  ros__parameters:\n    run: {distance_m: 1e9}\n')
+    message = r'run\.distance_m must be in \[0, 1e\+07\], got 1000000000\.0$'
+    with pytest.raises(ScenarioError, match=message):
+        load_scenario(path)
+    context = Context()
+    rclpy.init(args=['vmv', '--ros-args', '--params-file', str(path)], context=context)
+    try:
+        with pytest.raises(ScenarioError, match=message):
+            SimulatorNode(context=context)
+    finally:
+        rclpy.try_shutdown(context=context)
