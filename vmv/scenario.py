@@ -363,6 +363,8 @@ def _coerce(spec: ParameterSpec, value: Any) -> Any:
             f'{spec.name} must be of type {spec.kind.__name__}, got {value!r} '
             f'({type(value).__name__})'
         )
+    if spec.kind is float and not math.isfinite(value):  # ROS reads .inf, nan... as doubles
+        raise ScenarioError(f'{spec.name} must be finite, got {value!r}')
     return value
 
 
@@ -436,12 +438,20 @@ def load_scenario(path: Path) -> Scenario:
     return scenario
 
 
+def _yaml_problem(error: yaml.YAMLError) -> str:
+    """One line: what the YAML parser found, and where."""
+    problem = getattr(error, 'problem', None) or str(error).splitlines()[0]
+    mark = getattr(error, 'problem_mark', None)
+    where = f' at line {mark.line + 1}, column {mark.column + 1}' if mark is not None else ''
+    return ' '.join(f'{problem}{where}'.split())
+
+
 def parse_scenario(text: str, path: str = '<scenario>') -> Scenario:
     """Validate scenario text (as a file or a bag's ``vmv/scenario`` custom data holds it)."""
     try:
         document = load_params_yaml(text)  # scalars typed as ROS's own parser types them
     except yaml.YAMLError as error:
-        raise ScenarioError(f'{path} is not valid YAML: {error}') from error
+        raise ScenarioError(f'{path} is not valid YAML: {_yaml_problem(error)}') from error
     if not isinstance(document, dict):
         raise ScenarioError(f'{path}: expected a ROS 2 params file (/**: ros__parameters: ...)')
     values: dict[str, Any] = {}
