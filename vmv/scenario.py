@@ -363,7 +363,7 @@ def _coerce(spec: ParameterSpec, value: Any) -> Any:
             f'{spec.name} must be of type {spec.kind.__name__}, got {value!r} '
             f'({type(value).__name__})'
         )
-    if spec.kind is float and not math.isfinite(value):  # ROS reads .inf, nan... as doubles
+    if isinstance(value, float) and not math.isfinite(value):  # ROS reads .inf, nan as doubles
         raise ScenarioError(f'{spec.name} must be finite, got {value!r}')
     return value
 
