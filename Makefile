@@ -4,8 +4,8 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-$(shell cat pyproject.toml setup.py setup.cfg | cksum | cut -d' ' -f1)
 
-# DDS stays on this machine whatever the caller's environment says; every run gets its own
-# domain unless the caller chose one.
+# DDS stays on this machine whatever the caller's environment says; the domain is the
+# caller's ROS_DOMAIN_ID (ROS's default, 0, if none is set).
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 # one BLAS thread per process: the nodes and Dask workers already use both cores
 export OPENBLAS_NUM_THREADS ?= 1

@@ -96,8 +96,8 @@ def _qos(channel: Channel, known: dict[str, Any]) -> list[Qos]:
     profiles = known.get(channel.topic) or channel.metadata.get('offered_qos_profiles', '')
     try:
         return parse_qos(profiles)
-    except ReaderError:
-        return []
+    except (ReaderError, KeyError, TypeError, ValueError, AttributeError):
+        return []  # damaged QoS text: the topic is kept without its offered profiles
 
 
 def _known_topics(info: dict[str, Any]) -> tuple[dict[tuple[str, str], str], dict[str, Any]]:
