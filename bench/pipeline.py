@@ -46,7 +46,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument('--json', action='store_true')
     args = parser.parse_args(argv)
-    # this process and the nodes run_dds starts: loopback and a private domain
+    # this process and the nodes run_dds starts: loopback and a private domain (vmv itself uses
+    # the caller's, or ROS's default 0, as ros2 run does)
+    os.environ.setdefault('ROS_DOMAIN_ID', str(101 + os.getpid() % 100))
     os.environ.update(dds_environment())
     figures: dict[str, float] = {}
     best = 0.0
