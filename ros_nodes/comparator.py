@@ -17,6 +17,7 @@ sample that arrived; it is reported as ``stopped: interrupted at s = ... m``, ex
 import json
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -69,6 +70,7 @@ _TYPES: dict[str, Any] = {
 }
 # relative names, so a namespace or remap moves them (DESIGN.md); /clock and /diagnostics are global
 _SUBSCRIBE_AS = {'/clock': '/clock', '/diagnostics': '/diagnostics'}
+_ESTIMATOR_STATUS = 'vmv/estimator/'
 #: Topics counted against the grid: /clock is global, another vehicle's would count as duplicates.
 _COUNTED = tuple(t for t in GRID_TOPICS if t != CLOCK)
 
@@ -139,6 +141,7 @@ class ComparatorNode(Node):
             for t in _COUNTED
         }
         self.run_samples = s.run.samples
+        self.estimator_reported = s.pipeline.estimators == 0
         self._last_stamp_ns = {t.name: -1 for t in _COUNTED}
         self.last_message_s = time.monotonic()
         self.first_message_s: float | None = None
@@ -167,6 +170,9 @@ class ComparatorNode(Node):
                 self._last_stamp_ns[topic] = max(self._last_stamp_ns[topic], stamp)
             elif statuses:
                 self._end_if_stopped(statuses)
+                self.estimator_reported |= any(
+                    s.name.startswith(_ESTIMATOR_STATUS) for s in statuses
+                )
             self.last_message_s = time.monotonic()
             if self.first_message_s is None:
                 self.first_message_s = self.last_message_s
@@ -298,8 +304,10 @@ def main(argv: list[str] | None = None) -> int:
         timeout = node.scenario.comparator.idle_timeout_s
         while not stop.is_set() and not node.complete and node.idle_s() < timeout:
             executor.spin_once(timeout_sec=0.1)
-        # the estimator's flush and status, the simulator's last diagnostics may be in flight
-        _settle(executor, 1.5 if stop.is_set() else 0.5)
+        # the estimator's flush and final status, the simulator's last diagnostics may be in
+        # flight: wait for the estimator's status (at most 5 s), then a little more
+        _settle(executor, 5.0, lambda: node.estimator_reported)
+        _settle(executor, 1.0 if stop.is_set() else 0.3)
         if stop.is_set():
             node.interrupted()
         node.finalize()
@@ -315,9 +323,9 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def _settle(executor: Any, seconds: float) -> None:
+def _settle(executor: Any, seconds: float, done: Callable[[], bool] = lambda: False) -> None:
     deadline = time.monotonic() + seconds
-    while time.monotonic() < deadline:
+    while time.monotonic() < deadline and not done():
         executor.spin_once(timeout_sec=0.05)
 
 

@@ -69,7 +69,11 @@ def run_nodes(
     processes: list[tuple[str, subprocess.Popen[str]]] = []
     threads = []
     deadline = time.monotonic() + timeout_s
-    previous = signal.signal(signal.SIGTERM, signal.default_int_handler)
+    # explicitly: a shell starts background jobs with SIGINT ignored, and Python keeps that
+    previous = {
+        sig: signal.signal(sig, signal.default_int_handler)
+        for sig in (signal.SIGINT, signal.SIGTERM)
+    }
     try:
         for name, args in launches:
             command: Sequence[str] = [sys.executable, '-m', f'ros_nodes.{name}', *args]
@@ -101,7 +105,8 @@ def run_nodes(
             if process.returncode != 0:
                 raise PipelineError(f'{name} exited with status {process.returncode}') from None
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
         for _, process in processes:
             _stop(process, grace_s=10.0)
         for thread in threads:
