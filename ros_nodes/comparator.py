@@ -142,6 +142,7 @@ class ComparatorNode(Node):
         }
         self.run_samples = s.run.samples
         self.estimator_reported = s.pipeline.estimators == 0
+        self._clock_ns = -1  # the latest /clock (this vehicle's or another's)
         self._last_stamp_ns = {t.name: -1 for t in _COUNTED}
         self.last_message_s = time.monotonic()
         self.first_message_s: float | None = None
@@ -168,6 +169,8 @@ class ComparatorNode(Node):
                 stamp = stamp_from_cdr(data)
                 counter.add(stamp)
                 self._last_stamp_ns[topic] = max(self._last_stamp_ns[topic], stamp)
+            elif topic == CLOCK.name:
+                self._clock_ns = max(self._clock_ns, stamp_from_cdr(data))
             elif statuses:
                 self._end_if_stopped(statuses)
                 self.estimator_reported |= any(
@@ -222,8 +225,14 @@ class ComparatorNode(Node):
 
     @property
     def complete(self) -> bool:
-        """True once every grid topic has all its samples (the time of that is kept)."""
-        if self.complete_s is None and all(c.complete for c in self.counters.values()):
+        """True once every counted topic has all its samples and /clock reached the last one
+        (the time of that is kept)."""
+        last_ns = (self.run_samples - 1) * self.scenario.run.period_ns
+        if (
+            self.complete_s is None
+            and all(c.complete for c in self.counters.values())
+            and self._clock_ns >= last_ns
+        ):
             self.complete_s = time.monotonic()
         return self.complete_s is not None
 
