@@ -8,6 +8,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.utilities import remove_ros_args
 
@@ -21,6 +22,7 @@ __all__ = [
     'diagnostics_msg',
     'estimate_qos',
     'node_help',
+    'vehicle_id',
 ]
 
 _PARAMETER_TYPES = {
@@ -54,8 +56,21 @@ def _time(stamp: int) -> Time:
     return Time(sec=sec, nanosec=nanosec)
 
 
-def diagnostics_msg(stamp: int, statuses: list[Status]) -> DiagnosticArray:
-    """diagnostic_msgs/DiagnosticArray of statuses."""
+def vehicle_id(node: Node) -> str:
+    """The ``hardware_id`` of the statuses of the vehicle a node belongs to: 'vmv' in the root
+    namespace (as offline runs write), 'vmv/car2' under ``__ns:=/car2``.
+
+    /diagnostics is global, so several namespaced pipelines share it; each node keeps only the
+    statuses of its own vehicle.
+    """
+    namespace = node.get_namespace().rstrip('/')
+    return f'vmv{namespace}'
+
+
+def diagnostics_msg(
+    stamp: int, statuses: list[Status], hardware_id: str | None = None
+) -> DiagnosticArray:
+    """diagnostic_msgs/DiagnosticArray of statuses (``hardware_id``, if given, for all)."""
     msg = DiagnosticArray()
     msg.header.stamp = _time(stamp)
     msg.status = [
@@ -63,7 +78,7 @@ def diagnostics_msg(stamp: int, statuses: list[Status]) -> DiagnosticArray:
             level=bytes([s.level]),
             name=s.name,
             message=s.message,
-            hardware_id=s.hardware_id,
+            hardware_id=hardware_id or s.hardware_id,
             values=[KeyValue(key=k, value=v) for k, v in s.values.items()],
         )
         for s in statuses
@@ -71,15 +86,21 @@ def diagnostics_msg(stamp: int, statuses: list[Status]) -> DiagnosticArray:
     return msg
 
 
-def declare_scenario(node: Node) -> Scenario:
+def declare_scenario(node: Node, mutable: frozenset[str] = frozenset()) -> Scenario:
     """Declare every scenario parameter on ``node`` and return the validated scenario.
 
-    Raises ScenarioError (a ValueError) naming the parameter when a value is wrong.
+    The parameters are read-only (``ros2 param set`` is refused with the reason), except those
+    in ``mutable``, which the node applies while it runs. Raises ScenarioError (a ValueError)
+    naming the parameter when a value is wrong.
     """
     values: dict[str, Any] = {}
     for name, spec in SCHEMA.items():
         descriptor = ParameterDescriptor(
-            name=name, type=_PARAMETER_TYPES[spec.kind], description=spec.description
+            name=name,
+            type=_PARAMETER_TYPES[spec.kind],
+            description=spec.description
+            + ('' if name in mutable else ' (read-only: fixed when the node starts)'),
+            read_only=name not in mutable,
         )
         if spec.range is not None and spec.kind is float:
             low, high = spec.range
@@ -89,11 +110,19 @@ def declare_scenario(node: Node) -> Scenario:
             descriptor.integer_range = [
                 IntegerRange(from_value=int(low), to_value=int(high), step=1)
             ]
+        override = node._parameter_overrides.get(name)  # what the params file or -p gave
+        given = override.value if override is not None else None
+        if spec.kind is float and type(given) is int:
+            # ROS reads `240` as an integer; vmv's scenario files take it as 240.0, so do the nodes
+            node._parameter_overrides[name] = Parameter(name, value=float(given))
         try:
             parameter = node.declare_parameter(name, spec.default, descriptor)
-        except (InvalidParameterValueException, InvalidParameterTypeException) as error:
-            override = node._parameter_overrides.get(name)  # what the params file or -p gave
-            given = override.value if override is not None else None
+        except InvalidParameterTypeException as error:
+            kind = spec.kind.__name__
+            raise ScenarioError(
+                f'{name} must be of type {kind}, got {given!r} ({type(given).__name__})'
+            ) from error
+        except InvalidParameterValueException as error:
             expected = (
                 f'in [{spec.range[0]:g}, {spec.range[1]:g}]' if spec.range else spec.kind.__name__
             )

@@ -32,6 +32,7 @@ from sim_core.random_track import RandomTrack
 from sim_core.track import TrackModel
 from vmv.errors import ScenarioError
 from vmv.estimators import METHOD_NAMES, STREAMING
+from vmv.params_yaml import load_params_yaml
 
 __all__ = [
     'SCHEMA',
@@ -388,7 +389,17 @@ def _coerce(spec: ParameterSpec, value: Any) -> Any:
             f'{spec.name} must be of type {spec.kind.__name__}, got {value!r} '
             f'({type(value).__name__})'
         )
+    if isinstance(value, float) and not math.isfinite(value):  # ROS reads .inf, nan as doubles
+        raise ScenarioError(f'{spec.name} must be finite, got {value!r}')
     return value
+
+
+def _check_range(spec: ParameterSpec, value: Any) -> None:
+    """The range declared to ROS: a node refuses a value outside it with this message."""
+    if spec.range is not None and not spec.range[0] <= value <= spec.range[1]:
+        raise ScenarioError(
+            f'{spec.name} must be in [{spec.range[0]:g}, {spec.range[1]:g}], got {value!r}'
+        )
 
 
 def scenario_from_flat(values: dict[str, Any]) -> Scenario:
@@ -409,6 +420,8 @@ def scenario_from_flat(values: dict[str, Any]) -> Scenario:
             sections[section] = cls(**kwargs)
         except ValueError as error:
             raise ScenarioError(f'{section}.{error}') from error
+    for name, value in merged.items():  # after the physics checks, whose messages say more
+        _check_range(SCHEMA[name], value)
     try:
         return Scenario(
             name=merged['scenario'],
@@ -458,12 +471,20 @@ def load_scenario(path: Path) -> Scenario:
     return scenario
 
 
+def _yaml_problem(error: yaml.YAMLError) -> str:
+    """One line: what the YAML parser found, and where."""
+    problem = getattr(error, 'problem', None) or str(error).splitlines()[0]
+    mark = getattr(error, 'problem_mark', None)
+    where = f' at line {mark.line + 1}, column {mark.column + 1}' if mark is not None else ''
+    return ' '.join(f'{problem}{where}'.split())
+
+
 def parse_scenario(text: str, path: str = '<scenario>') -> Scenario:
     """Validate scenario text (as a file or a bag's ``vmv/scenario`` custom data holds it)."""
     try:
-        document = yaml.safe_load(text)
+        document = load_params_yaml(text)  # scalars typed as ROS's own parser types them
     except yaml.YAMLError as error:
-        raise ScenarioError(f'{path} is not valid YAML: {error}') from error
+        raise ScenarioError(f'{path} is not valid YAML: {_yaml_problem(error)}') from error
     if not isinstance(document, dict):
         raise ScenarioError(f'{path}: expected a ROS 2 params file (/**: ros__parameters: ...)')
     values: dict[str, Any] = {}
