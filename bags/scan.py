@@ -305,7 +305,16 @@ def check_bag(bag: Path) -> None:
 
 #: What rosbags raises, besides ReaderError, on a file that is not what its index says (a
 #: corrupt length in an index makes it try to read absurd sizes: MemoryError, at once).
-READ_ERRORS = (ReaderError, OSError, struct.error, KeyError, IndexError, ValueError, MemoryError)
+READ_ERRORS = (
+    ReaderError,
+    OSError,
+    struct.error,
+    KeyError,
+    IndexError,
+    ValueError,
+    OverflowError,  # a flipped high bit in a record length inside a chunk
+    MemoryError,
+)
 
 
 def read_error(bag: Path, error: Exception) -> BagError:

@@ -164,12 +164,12 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
 
 
 def _key_value(text: str) -> tuple[str, Any]:
-    import yaml
+    from vmv.params_yaml import ros_scalar
 
     key, equals, value = text.partition('=')
     if not equals or not key:
         raise argparse.ArgumentTypeError(f'expected KEY=VALUE, got {text!r}')
-    return key, yaml.safe_load(value) if value else ''
+    return key, ros_scalar(value) if value else ''  # typed as a params file types it
 
 
 def _cmd_cases(args: argparse.Namespace) -> int:
@@ -275,7 +275,8 @@ def _parser() -> argparse.ArgumentParser:
         action='append',
         default=[],
         metavar='KEY=VALUE',
-        help='scenario key for every task (YAML value; empty: the empty string), repeatable',
+        help='scenario key for every task (typed as in a params file; empty: the empty string), '
+        'repeatable',
     )
     sweep.set_defaults(func=_cmd_sweep)
     cases = commands.add_parser(

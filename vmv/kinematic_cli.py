@@ -34,6 +34,7 @@ from sim_core.kinematic_wheelset import (
 )
 from sim_core.profiles import load_profile
 from vmv.errors import ScenarioError
+from vmv.params_yaml import load_params_yaml
 from vmv.shipped import case_argument
 
 __all__ = ['KinematicCase', 'add_parsers', 'load_kinematic_case']
@@ -129,7 +130,7 @@ def _value(key: str, value: Any, kind: type) -> Any:
 def load_kinematic_case(path: Path) -> KinematicCase:
     """Read and validate the ``kinematic`` section of the ROS 2 params file ``path``."""
     try:
-        document = yaml.safe_load(path.read_text(encoding='utf-8'))
+        document = load_params_yaml(path.read_text(encoding='utf-8'))
     except (OSError, yaml.YAMLError) as error:
         raise ScenarioError(f'cannot read scenario {path}: {error}') from error
     try:

@@ -56,6 +56,7 @@ from sim_core.response import classify_response
 from sim_core.stability import analyse_stability
 from sim_core.track import SinusoidalTrack
 from vmv.errors import ScenarioError
+from vmv.params_yaml import load_params_yaml
 from vmv.shipped import case_argument
 
 __all__ = ['HalfCarCase', 'add_parsers', 'load_half_car_case']
@@ -136,7 +137,7 @@ def load_half_car_case(path: Path) -> HalfCarCase:
     bad input."""
     path = Path(path)
     try:
-        tree = yaml.safe_load(path.read_text(encoding='utf-8'))
+        tree = load_params_yaml(path.read_text(encoding='utf-8'))
     except OSError as error:
         raise ScenarioError(f'cannot read case {path}: {error.strerror}') from error
     except yaml.YAMLError as error:

@@ -22,7 +22,7 @@
     half_car:
       creep_law: shen_hedrick_elkins
       friction_coefficient: 0.15
-      shear_modulus_pa: 1.43836e+11  # DYTSI's G = 2.1e11/(2(1-0.27)), the seed authors' code
+      shear_modulus_pa: 1.43836e11  # DYTSI's G = 2.1e11/(2(1-0.27)), the seed authors' code
     sensor:
       lateral_noise_std_m: 0.00005
       yaw_noise_std_rad: 0.000005

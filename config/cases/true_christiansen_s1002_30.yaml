@@ -16,7 +16,7 @@
       vehicle:
         creep_law: shen_hedrick_elkins
         friction_coefficient: 0.15
-        shear_modulus_pa: 1.43836e+11  # DYTSI's G = 2.1e11/(2(1-0.27)), the seed authors' code
+        shear_modulus_pa: 1.43836e11  # DYTSI's G = 2.1e11/(2(1-0.27)), the seed authors' code
       track:
         alignment_wavelength_m: 10.0
         alignment_amplitude_m: 0.0025

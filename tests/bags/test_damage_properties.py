@@ -105,8 +105,7 @@ def test_damaged_bags_give_a_report_or_one_line_and_repair_keeps_only_original_m
         (copy / 'run.mcap').write_bytes(bytes(damaged))
         if keep_metadata:
             shutil.copy(bag / 'metadata.yaml', copy / 'metadata.yaml')
-        if not flips:  # see test_info_of_a_bag_with_a_flipped_length_byte (a reader bug)
-            _check_answer(*_vmv('bag', 'info', str(copy)))
+        _check_answer(*_vmv('bag', 'info', str(copy)))
         code, stderr = _vmv('bag', 'repair', str(copy))
         _check_answer(code, stderr)
         if code != 0:
@@ -119,12 +118,6 @@ def test_damaged_bags_give_a_report_or_one_line_and_repair_keeps_only_original_m
             assert kept == messages[: len(kept)]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=OverflowError,
-    reason='reader (bags/info.py via rosbags, issue 18): a flipped high bit in a message '
-    "record's length inside a chunk escapes as OverflowError instead of a BagError",
-)
 def test_info_of_a_bag_with_a_flipped_length_byte_is_one_line(
     original: tuple[Path, list[Message], list[range]], tmp_path: Path
 ) -> None:
