@@ -47,6 +47,9 @@ def _headline(folder: Path, report: dict[str, Any]) -> str:
             f'phase {math.degrees(response["phase_rad"]):.1f} deg'
         )
     for method, entry in report['estimators'].items():
+        if 'unavailable' in entry:
+            lines.append(f'  {method:9s} not available: {entry["unavailable"]}')
+            continue
         for channel in ('alignment', 'level'):
             d1 = entry[channel]['bands']['D1']
             if d1['verdict'] == 'no-signal':

@@ -20,6 +20,7 @@ from bags import (
     RunBag,
     Status,
 )
+from inverse.errors import EstimatorError
 from inverse.metrics import (
     BANDS,
     VerdictRule,
@@ -285,6 +286,26 @@ def _unobserved_bands(
     return bands
 
 
+def _unavailable(
+    source: str,
+    reason: str,
+    alignment: NDArray[np.float64],
+    gauge: NDArray[np.float64],
+    level: NDArray[np.float64],
+    spacing: float,
+) -> dict[str, Any]:
+    """The entry of a method that cannot model this run (e.g. a linear model above its critical
+    speed): its reason, and every band 'fail' wherever the truth has signal."""
+    rule = VerdictRule()
+    return {
+        'source': source,
+        'unavailable': reason,
+        'alignment': {'bands': _unobserved_bands(alignment, spacing, rule)},
+        'gauge': {'observable': False, 'bands': _unobserved_bands(gauge, spacing, rule)},
+        'level': {'observable': False, 'bands': _unobserved_bands(level, spacing, rule)},
+    }
+
+
 def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport]) -> dict[str, Any]:
     """Metrics and verdicts of a run (the report.json keys of DESIGN.md and more)."""
     run = scenario.run
@@ -330,11 +351,24 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
         if method == live and published is not None:
             result, source = published, ESTIMATE.name
         else:
-            result = _padded(
-                batch_estimate(scenario, method, lateral[first:], yaw[first:], vertical[first:]),
-                first,
-            )
             source = f'recomputed from {MEASUREMENT.name}'
+            try:
+                result = _padded(
+                    batch_estimate(
+                        scenario, method, lateral[first:], yaw[first:], vertical[first:]
+                    ),
+                    first,
+                )
+            except EstimatorError as error:  # this method cannot model this run: say so
+                estimators[method] = _unavailable(
+                    source,
+                    str(error),
+                    alignment[cycles['alignment']],
+                    gauge[cycles['gauge']],
+                    level[cycles['level']],
+                    spacing,
+                )
+                continue
         results[method] = result
         alignment_estimate, level_estimate = result.alignment_m[steady], result.level_m[steady]
         entry: dict[str, Any] = {
@@ -388,7 +422,7 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
                     'phase_rad': math.atan2(ratio.imag, ratio.real),
                 }
         estimators[method] = entry
-    full = results['kalman_full'].nis
+    full = results['kalman_full'].nis if 'kalman_full' in results else None
     windows = trust_windows(
         scenario,
         {method: result.alignment_m[steady] for method, result in results.items()},
@@ -400,6 +434,8 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
     )
     for method, entries in windows.items():
         estimators[method]['alignment']['windows'] = entries
+    for entry in estimators.values():
+        entry['alignment'].setdefault('windows', [])
     response = _response(
         forcing,
         grid_values(bag, STATE.name, 'wheelset_1/lateral', grid)[steady],

@@ -47,3 +47,29 @@ def test_no_linear_estimate_is_trusted_where_the_linearisation_fails(tmp_path: P
         windows = entry['alignment']['windows']
         assert windows, method
         assert all(w['nis_mean'] > 4.0 and not w['trusted'] for w in windows), method
+
+
+@pytest.mark.slow
+def test_a_method_that_cannot_model_the_run_is_reported_unavailable(tmp_path: Path) -> None:
+    """Above the linearised half car's critical speed (S1002: 60.0 m/s) the full-state Kalman
+    filter has no stationary model; the run is still scored by every other method."""
+    report = _report(
+        'true_christiansen_pipeline',
+        tmp_path,
+        **{
+            'half_car_contact_table': '',
+            'run.speed_m_s': 61.0,
+            'run.distance_m': 700.0,
+            'comparator.transient_s': 0.0,
+            'track.alignment_amplitude_m': 0.0005,
+        },
+    )
+    full = report['estimators']['kalman_full']
+    assert 'unstable at 61 m/s' in full['unavailable']
+    assert full['alignment']['windows'] == []
+    assert {b['verdict'] for b in full['alignment']['bands'].values()} <= {'fail', 'no-signal'}
+    assert all(b['nrmse'] is None for b in full['alignment']['bands'].values())
+    kinematic = report['estimators']['kinematic']
+    assert 'unavailable' not in kinematic
+    assert kinematic['alignment']['bands']['D1']['nrmse'] is not None
+    assert all(not w['trusted'] for w in kinematic['alignment']['windows'])  # no model check
