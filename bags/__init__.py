@@ -12,6 +12,7 @@ from bags.repair import RepairReport, repair_bag
 from bags.scan import McapScan, check_bag
 from bags.topics import (
     CLOCK,
+    COUNTED_TOPICS,
     DIAGNOSTICS,
     ESTIMATE,
     GRID_TOPICS,
@@ -25,6 +26,7 @@ from bags.topics import (
 
 __all__ = [
     'CLOCK',
+    'COUNTED_TOPICS',
     'DIAGNOSTICS',
     'ESTIMATE',
     'GRID_TOPICS',

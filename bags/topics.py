@@ -37,3 +37,6 @@ DIAGNOSTICS = Topic('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', on_gr
 TOPICS = (CLOCK, MEASUREMENT, ODOMETRY, STATE, TRUTH, ESTIMATE, DIAGNOSTICS)
 #: Topics that carry one message per sample of the distance grid.
 GRID_TOPICS = tuple(t for t in TOPICS if t.on_grid)
+#: Grid topics whose losses a run counts: /clock is global, so several namespaced vehicles on one
+#: domain share it and another vehicle's clock would count as duplicates (it is still recorded).
+COUNTED_TOPICS = tuple(t for t in GRID_TOPICS if t != CLOCK)

@@ -31,9 +31,9 @@ from sensor_msgs.msg import JointState
 
 from bags import (
     CLOCK,
+    COUNTED_TOPICS,
     DIAGNOSTICS,
     ESTIMATE,
-    GRID_TOPICS,
     TOPICS,
     BagRecorder,
     LossCounter,
@@ -71,8 +71,6 @@ _TYPES: dict[str, Any] = {
 # relative names, so a namespace or remap moves them (DESIGN.md); /clock and /diagnostics are global
 _SUBSCRIBE_AS = {'/clock': '/clock', '/diagnostics': '/diagnostics'}
 _ESTIMATOR_STATUS = 'vmv/estimator/'
-#: Topics counted against the grid: /clock is global, another vehicle's would count as duplicates.
-_COUNTED = tuple(t for t in GRID_TOPICS if t != CLOCK)
 
 
 def verdict_statuses(report: dict[str, Any]) -> list[Status]:
@@ -138,12 +136,12 @@ class ComparatorNode(Node):
         self.recorder.open()
         self.counters = {
             t.name: LossCounter(first_ns=0, period_ns=s.run.period_ns, expected=s.run.samples)
-            for t in _COUNTED
+            for t in COUNTED_TOPICS
         }
         self.run_samples = s.run.samples
         self.estimator_reported = s.pipeline.estimators == 0
         self._clock_ns = -1  # the latest /clock (this vehicle's or another's)
-        self._last_stamp_ns = {t.name: -1 for t in _COUNTED}
+        self._last_stamp_ns = {t.name: -1 for t in COUNTED_TOPICS}
         self.last_message_s = time.monotonic()
         self.first_message_s: float | None = None
         self.complete_s: float | None = None

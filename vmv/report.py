@@ -10,8 +10,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from bags import (
+    COUNTED_TOPICS,
     ESTIMATE,
-    GRID_TOPICS,
     MEASUREMENT,
     STATE,
     TRUTH,
@@ -91,7 +91,7 @@ def count_losses(bag: RunBag, scenario: Scenario) -> dict[str, LossReport]:
     run = scenario.run
     samples = run_samples(bag, scenario)
     reports = {}
-    for topic in GRID_TOPICS:
+    for topic in COUNTED_TOPICS:
         counter = LossCounter(first_ns=0, period_ns=run.period_ns, expected=samples)
         for stamp in bag.stamps_ns.get(topic.name, []):
             counter.add(stamp)
@@ -101,7 +101,7 @@ def count_losses(bag: RunBag, scenario: Scenario) -> dict[str, LossReport]:
 
 def loss_summary(losses: dict[str, LossReport]) -> dict[str, Any]:
     """The loss keys of report.json: totals over the grid topics and the counts per topic."""
-    grid = [r for topic, r in losses.items() if topic in {t.name for t in GRID_TOPICS}]
+    grid = [r for topic, r in losses.items() if topic in {t.name for t in COUNTED_TOPICS}]
     return {
         'dropped': sum(r.dropped for r in grid),
         'duplicated': sum(r.duplicated for r in grid),
