@@ -107,7 +107,14 @@ def half_car_scenario() -> Scenario:
     file = Path(__file__).resolve().parents[2] / 'config/cases/true_christiansen_pipeline.yaml'
     base = load_scenario(file)
     flat = {**base.flat(), 'half_car_contact_table': str(TABLE)}
-    flat.update({'run.distance_m': 700.0, 'track.alignment_amplitude_m': 1e-4})
+    # the textbook shear modulus: the measured figures below are for that vehicle
+    flat.update(
+        {
+            'run.distance_m': 700.0,
+            'track.alignment_amplitude_m': 1e-4,
+            'half_car.shear_modulus_pa': 8.1e10,
+        }
+    )
     return scenario_from_flat(flat)
 
 
