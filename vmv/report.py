@@ -520,6 +520,11 @@ def trust_windows(
     return out
 
 
+def _who_stopped(reason: str) -> str:
+    """'The run was interrupted' for a Ctrl-C or SIGTERM, else 'The vehicle stopped'."""
+    return 'The run was interrupted' if reason.startswith('interrupted') else 'The vehicle stopped'
+
+
 def _fmt(value: Any, scale: float = 1.0, digits: int = 3) -> str:
     if value is None:
         return '—'
@@ -550,8 +555,8 @@ def report_markdown(report: dict[str, Any], plots: list[str]) -> str:
     ]
     if report.get('stopped'):
         lines += [
-            f'**The vehicle stopped before the end of the run** ({report["samples"]} of '
-            f'{report["planned_samples"]} samples): {report["stopped"]}.',
+            f'**{_who_stopped(report["stopped"])} before the end of the run** '
+            f'({report["samples"]} of {report["planned_samples"]} samples): {report["stopped"]}.',
             '',
         ]
     response = report['response']
@@ -627,9 +632,9 @@ def write_report(
         }
         (folder / 'report.json').write_text(json.dumps(stopped, indent=2) + '\n')
         (folder / 'report.md').write_text(
-            f'# vmv run `{scenario.name}`\n\n**The vehicle stopped before the run could be '
-            f'scored** ({stopped["samples"]} of {stopped["planned_samples"]} samples): '
-            f'{stopped["stopped"]}.\n'
+            f'# vmv run `{scenario.name}`\n\n**{_who_stopped(stopped["stopped"])} before the '
+            f'run could be scored** ({stopped["samples"]} of {stopped["planned_samples"]} '
+            f'samples): {stopped["stopped"]}.\n'
         )
         raise
     (folder / 'report.json').write_text(json.dumps(report, indent=2, allow_nan=True) + '\n')

@@ -93,7 +93,10 @@ def test_comparator_alone_stopped_ends_the_run_at_the_last_sample_it_got(
         s_m = float(report['stopped'].split('=')[1].removesuffix(' m'))
         assert s_m == pytest.approx((received - 1) * report['spacing_m'], abs=0.06)
         assert (report['dropped'], report['duplicated'], report['out_of_order']) == (0, 0, 0)
-        assert 'the run has losses' not in (folder / 'report.md').read_text()
+        markdown = (folder / 'report.md').read_text()
+        assert 'the run has losses' not in markdown
+        assert 'The run was interrupted before the end of the run' in markdown
+        assert 'The vehicle stopped' not in markdown
     finally:
         _kill_all(nodes)
 
