@@ -1,9 +1,9 @@
 # Seed 002's half car at 30 m/s (true_christiansen_30) on the project's own contact instead
 # of DTU's table: new S1002 wheels on 60E1 rails inclined 1:40, built from the profiles (flange
 # contact from |y| = 6.2 mm, equivalent conicity 0.36 at 1 mm). The named alternative to the
-# seed-002 default: here the linear / nonlinear critical speeds are 61.6 / 33.1 m/s (DTU table:
-# 132.8 / 70.9 m/s), so 60 m/s lies between them, as in the seed, but 30 m/s only just below the
-# fold. `vmv stability true_christiansen_s1002_30 --json`
+# seed-002 default: with the same shear modulus (DYTSI's) the linear / nonlinear critical speeds
+# are 60.0 / 50.6 m/s (DTU table: 109.6 / 56.2 m/s), so 60 m/s lies at the Hopf point, not between
+# the two as in the seed (with the textbook G, 61.6 / 33.1 m/s). `vmv stability true_christiansen_s1002_30 --json`
 /**:
   ros__parameters:
     scenario: true_christiansen_s1002_30
