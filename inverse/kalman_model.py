@@ -39,7 +39,7 @@ from dataclasses import dataclass
 
 from inverse.errors import EstimatorError, require_positive
 from inverse.shaping import GERMAN_LOW_A
-from inverse.wiener import NOISE_FLOOR_M, NOISE_FLOOR_RAD
+from inverse.wiener import modelled_noise
 from sim_core.linear_wheelset import LinearWheelset
 from sim_core.sensor import AxleSensor
 
@@ -191,12 +191,13 @@ class KalmanParams:
         lateral_drifts = walks.lateral_drifts
         if estimate_lateral_bias is None:
             estimate_lateral_bias = sensor_drift and lateral_drifts
+        lateral_noise_std_m, yaw_noise_std_rad = modelled_noise(sensor)
         return cls(
             vehicle=vehicle,
             speed_m_s=speed_m_s,
             spacing_m=spacing_m,
-            lateral_noise_std_m=max(sensor.lateral_noise_std_m, NOISE_FLOOR_M),
-            yaw_noise_std_rad=max(sensor.yaw_noise_std_rad, NOISE_FLOOR_RAD),
+            lateral_noise_std_m=lateral_noise_std_m,
+            yaw_noise_std_rad=yaw_noise_std_rad,
             estimate_conicity=estimate_conicity,
             estimate_yaw_bias=estimate_yaw_bias,
             yaw_bias_std_rad=yaw_std,

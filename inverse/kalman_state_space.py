@@ -51,7 +51,7 @@ from inverse.errors import EstimatorError, require_positive
 from inverse.kalman import discretise
 from inverse.kalman_model import SensorBiasWalks
 from inverse.shaping import GERMAN_LOW_A, shaping_filter
-from inverse.wiener import NOISE_FLOOR_M, NOISE_FLOOR_RAD
+from inverse.wiener import modelled_noise
 from sim_core.sensor import AxleSensor
 
 __all__ = ['StateSpaceKalmanParams', 'StateSpaceResult', 'TrackInputVehicle', 'state_space_smooth']
@@ -124,11 +124,12 @@ class StateSpaceKalmanParams:
     ) -> 'StateSpaceKalmanParams':
         """Parameters from the scenario's pieces: noise floors and bias walks as the Kalman filter's."""
         walks = SensorBiasWalks.from_sensor(sensor, vehicle.speed_m_s)
+        lateral_noise_std_m, yaw_noise_std_rad = modelled_noise(sensor)
         return cls(
             vehicle=vehicle,
             spacing_m=spacing_m,
-            lateral_noise_std_m=max(sensor.lateral_noise_std_m, NOISE_FLOOR_M),
-            yaw_noise_std_rad=max(sensor.yaw_noise_std_rad, NOISE_FLOOR_RAD),
+            lateral_noise_std_m=lateral_noise_std_m,
+            yaw_noise_std_rad=yaw_noise_std_rad,
             yaw_bias_walk_rad_per_sqrt_m=walks.yaw_walk_rad_per_sqrt_m,
             lateral_bias_walk_m_per_sqrt_m=(
                 walks.lateral_walk_m_per_sqrt_m if walks.lateral_drifts else None

@@ -60,6 +60,7 @@ __all__ = [
     'WienerParams',
     'WienerResult',
     'deconvolve',
+    'modelled_noise',
     'transfer_functions',
     'vehicle_response',
     'wiener_batch',
@@ -68,6 +69,15 @@ __all__ = [
 #: A perfect sensor is modelled as one with this noise [m], [rad] (keeps the inverse finite).
 NOISE_FLOOR_M = 1e-6
 NOISE_FLOOR_RAD = 1e-7
+
+
+def modelled_noise(sensor: AxleSensor) -> tuple[float, float]:
+    """(σ_y [m], σ_ψ [rad]) the estimators model: the sensor's white noise, raised to the floors."""
+    return (
+        max(sensor.lateral_noise_std_m, NOISE_FLOOR_M),
+        max(sensor.yaw_noise_std_rad, NOISE_FLOOR_RAD),
+    )
+
 
 Prior = Literal['empirical', 'german']
 
@@ -139,12 +149,13 @@ class WienerParams:
         stop_wavelength_m: float = 2.0,
     ) -> 'WienerParams':
         """Parameters from the scenario's pieces; noise below the floors is raised to them."""
+        lateral_noise_std_m, yaw_noise_std_rad = modelled_noise(sensor)
         return cls(
             vehicle=vehicle,
             speed_m_s=speed_m_s,
             spacing_m=spacing_m,
-            lateral_noise_std_m=max(sensor.lateral_noise_std_m, NOISE_FLOOR_M),
-            yaw_noise_std_rad=max(sensor.yaw_noise_std_rad, NOISE_FLOOR_RAD),
+            lateral_noise_std_m=lateral_noise_std_m,
+            yaw_noise_std_rad=yaw_noise_std_rad,
             prior=prior,
             pass_wavelength_m=pass_wavelength_m,
             stop_wavelength_m=stop_wavelength_m,

@@ -37,7 +37,7 @@ from inverse.trust import (
     unobservable_fraction,
     window_slices,
 )
-from inverse.wiener import NOISE_FLOOR_M, NOISE_FLOOR_RAD
+from inverse.wiener import modelled_noise
 from sim_core.response import classify_response
 from vmv.errors import PipelineError, VehicleStoppedError
 from vmv.estimators import (
@@ -483,12 +483,7 @@ def trust_windows(
     nis = nis_windows(full_nis, windows) if full_nis is not None else np.full(len(windows), np.nan)
     omega = np.asarray(2.0 * math.pi * np.fft.rfftfreq(s_m.size, spacing), dtype=np.float64)
     response = alignment_response(scenario, omega)
-    sensor = scenario.sensor
-    noise = (
-        max(sensor.lateral_noise_std_m, NOISE_FLOOR_M),
-        max(sensor.yaw_noise_std_rad, NOISE_FLOOR_RAD),
-    )
-    spectrum = optimal_error_spectrum(response, omega, noise, spacing)
+    spectrum = optimal_error_spectrum(response, omega, modelled_noise(scenario.sensor), spacing)
     rule = VerdictRule()
     out = {}
     for method, estimate in estimates.items():
