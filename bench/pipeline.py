@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 
 from vmv import Scenario, scenario_to_yaml
-from vmv.estimators import STREAMING
+from vmv.estimators import streaming_names
 from vmv.offline import run_offline
 from vmv.pipeline import dds_environment, run_dds
 from vmv.scenario import scenario_from_flat
@@ -42,7 +42,7 @@ def main(argv: list[str] | None = None) -> int:
         '--factors', type=float, nargs='+', default=[1.0, 2.0, 4.0, 8.0, 16.0, 0.0]
     )
     parser.add_argument(
-        '--method', default='kinematic', choices=STREAMING, help='the live estimator node'
+        '--method', default='kinematic', choices=streaming_names(), help='the live estimator node'
     )
     parser.add_argument('--json', action='store_true')
     args = parser.parse_args(argv)

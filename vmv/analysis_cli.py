@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from bags.topic_map import ROLES, TopicMap
-from vmv.estimators import METHOD_NAMES
+from vmv.estimators import estimator_names
 from vmv.recording import Recording, load_recording
 
 __all__ = ['add_parsers', 'estimate_headline']
@@ -148,7 +148,7 @@ def add_parsers(subparsers: 'argparse._SubParsersAction[argparse.ArgumentParser]
         help='estimate a recording with one method: estimate bag + report (with or without truth)',
     )
     _recording_options(estimate)
-    estimate.add_argument('--method', required=True, choices=METHOD_NAMES)
+    estimate.add_argument('--method', required=True, choices=estimator_names())
     estimate.add_argument(
         '-o',
         '--output',

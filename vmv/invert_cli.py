@@ -77,21 +77,22 @@ def invert_scenario(
     yaw_std_rad: float | None = None,
 ) -> dict[str, Any]:
     """Simulate the scenario, invert one window and return the JSON-ready report."""
+    from sim_core.vehicles.half_car import HalfCarVehicle  # numba only when it is needed
+
     scenario = load_scenario(path)
-    if scenario.vehicle_model != 'half_car':
+    vehicle = scenario.build_vehicle()
+    if not isinstance(vehicle, HalfCarVehicle):  # the window inversion runs the half car itself
         raise ScenarioError(
             f'vehicle_model must be half_car for vmv invert, got {scenario.vehicle_model!r}'
         )
     sigma_y, sigma_psi = _noise(scenario, lateral_std_m, yaw_std_rad)
-    from vmv.half_car_run import half_car_model  # numba only when it is needed
-
     wall = time.perf_counter()
     record = scenario.simulate()
     measurement = AxleMeasurement(
         s_m=record.s_m, lateral_m=record.measured[:, 0], yaw_rad=record.measured[:, 1],
         lateral_std_m=sigma_y, yaw_std_rad=sigma_psi, speed_m_s=scenario.run.speed_m_s,
     )  # fmt: skip
-    model = half_car_model(scenario)
+    model = vehicle.model
     result = invert_window(
         model, measurement, options, s_start_m=start_m, wavelengths_m=wavelengths_m
     )

@@ -41,11 +41,11 @@ from inverse.wiener import modelled_noise
 from sim_core.response import classify_response
 from vmv.errors import PipelineError, VehicleStoppedError
 from vmv.estimators import (
-    METHOD_NAMES,
     BatchEstimate,
     alignment_response,
     batch_estimate,
-    equivalent_wheelset,
+    estimator_context,
+    estimator_names,
     model_description,
     nis_health,
 )
@@ -150,20 +150,10 @@ _ESTIMATOR_MARGIN_M = 150.0
 
 def vehicle_speeds(scenario: Scenario) -> dict[str, float]:
     """Kinematic wavelength of the (equivalent) wheelset and the vehicle's critical speed."""
-    wheelset = equivalent_wheelset(scenario)
-    if scenario.vehicle_model == 'half_car':
-        from vmv.half_car_run import half_car_critical_speed_m_s  # numba only when it is needed
-
-        critical = half_car_critical_speed_m_s(scenario)
-    elif scenario.vehicle_model == 'full_car':
-        from vmv.full_car_run import full_car_critical_speed_m_s
-
-        critical = full_car_critical_speed_m_s(scenario)
-    else:
-        critical = wheelset.critical_speed_m_s()
+    wheelset = estimator_context(scenario).vehicle.equivalent_wheelset
     return {
         'kinematic_wavelength_m': wheelset.kinematic_wavelength_m,
-        'critical_speed_m_s': critical,
+        'critical_speed_m_s': scenario.build_vehicle().critical_speeds().linear_m_s,
     }
 
 
@@ -347,7 +337,7 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
     }
     estimators: dict[str, Any] = {}
     results: dict[str, BatchEstimate] = {}
-    for method in sorted(METHOD_NAMES, key=lambda m: m != live):
+    for method in sorted(estimator_names(), key=lambda m: m != live):
         if method == live and published is not None:
             result, source = published, ESTIMATE.name
         else:

@@ -24,14 +24,14 @@ from sim_core import (
     RunRecord,
     SinusoidalTrack,
     VerticalWheelset,
-    simulate_run,
 )
 from sim_core.full_car import FullCarParams
 from sim_core.half_car import HalfCarParams
 from sim_core.random_track import RandomTrack
 from sim_core.track import TrackModel
+from sim_core.vehicles import VehicleModel, vehicle_kind, vehicle_names
 from vmv.errors import ScenarioError
-from vmv.estimators import METHOD_NAMES, STREAMING
+from vmv.estimators import estimator_names, streaming_names
 from vmv.params_yaml import load_params_yaml
 
 __all__ = [
@@ -47,7 +47,6 @@ __all__ = [
 ]
 
 _TRACK_MODELS = ('sinusoidal', 'random')
-_VEHICLE_MODELS = ('linear_wheelset', 'nonlinear_wheelset', 'half_car', 'full_car')
 _NAME = re.compile(r'^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$')
 #: Parameters every rclpy node has; a params file may set them.
 _ROS_BUILTINS = {'use_sim_time'}
@@ -81,10 +80,12 @@ class EstimatorSection:
             value = getattr(self, name)
             if not (math.isfinite(value) and -0.9 <= value <= 10.0):
                 raise ScenarioError(f'{name} must be in [-0.9, 10] (a fraction), got {value!r}')
-        if self.method not in STREAMING:
+        streaming = streaming_names()
+        if self.method not in streaming:
+            offline = ', '.join(m for m in estimator_names() if m not in streaming)
             raise ScenarioError(
-                f'method must be one of {list(STREAMING)}, got {self.method!r} (every report '
-                f'also scores {", ".join(m for m in METHOD_NAMES if m not in STREAMING)} offline)'
+                f'method must be one of {list(streaming)}, got {self.method!r} (every report '
+                f'also scores {offline} offline)'
             )
         if not (math.isfinite(self.kalman_lag_m) and 0.0 <= self.kalman_lag_m <= 200.0):
             raise ScenarioError(f'kalman_lag_m must be in [0, 200] m, got {self.kalman_lag_m!r}')
@@ -167,10 +168,6 @@ _DESCRIPTIONS = {
     'scenario': 'name of the run; the run folder is <comparator.output_dir>/<scenario>',
     'track_model': 'sinusoidal (section track) | random (section random_track: spectra of '
     'REFERENCE.md §7)',
-    'vehicle_model': 'linear_wheelset (sections vehicle, vertical) | nonlinear_wheelset (the '
-    'leading wheelset of section half_car on its contact table) | half_car (section half_car: '
-    "seed 002's Cooperrider bogie under half a car) | full_car (section full_car: DYTSI's car "
-    'body on two Cooperrider bogies; the sensor on full_car.measuring_wheelset)',
     'half_car_contact_table': 'RSGEO contact table file for the half car and the full car '
     '(empty: S1002 on 60E1 '
     'at 1:40 from the project profiles)',
@@ -252,7 +249,10 @@ def _schema() -> dict[str, ParameterSpec]:
             'track_model', str, 'sinusoidal', _DESCRIPTIONS['track_model']
         ),
         'vehicle_model': ParameterSpec(
-            'vehicle_model', str, 'linear_wheelset', _DESCRIPTIONS['vehicle_model']
+            'vehicle_model',
+            str,
+            'linear_wheelset',
+            ' | '.join(f'{n} ({vehicle_kind(n).description})' for n in vehicle_names()),
         ),
         'half_car_contact_table': ParameterSpec(
             'half_car_contact_table', str, '', _DESCRIPTIONS['half_car_contact_table']
@@ -304,21 +304,16 @@ class Scenario:
                 'scenario must be a folder name of letters, digits, _ . - (at most 64), got '
                 f'{self.name!r}'
             )
-        if self.vehicle_model not in _VEHICLE_MODELS:
-            raise ScenarioError(
-                f'vehicle_model must be one of {list(_VEHICLE_MODELS)}, got {self.vehicle_model!r}'
-            )
         if self.track_model not in _TRACK_MODELS:
             raise ScenarioError(
                 f'track_model must be one of {list(_TRACK_MODELS)}, got {self.track_model!r}'
             )
-        if self.vehicle_model == 'linear_wheelset' and self.run.initial_lateral_m != 0.0:
-            raise ScenarioError(
-                'run.initial_lateral_m applies to the nonlinear vehicles (the linear wheelset '
-                f'starts centred), got {self.run.initial_lateral_m!r} with linear_wheelset'
-            )
         self.estimator_params()  # validates the estimator against the vehicle and grid
         self.vertical_wheelset()
+        try:
+            vehicle_kind(self.vehicle_model).check(self)
+        except ValueError as error:
+            raise ScenarioError(str(error)) from error
 
     def vertical_wheelset(self) -> VerticalWheelset:
         """The vertical model: the ``vertical`` section with the vehicle's mass and wheel load."""
@@ -330,23 +325,13 @@ class Scenario:
             static_penetration_m=self.vertical.static_penetration_m,
         )
 
+    def build_vehicle(self) -> VehicleModel:
+        """The vehicle ``vehicle_model`` names, built from its sections (sim_core/vehicles)."""
+        return vehicle_kind(self.vehicle_model).build(self)
+
     def simulate(self) -> RunRecord:
         """Run the vehicle over the track (the one core call of the simulator)."""
-        if self.vehicle_model == 'half_car':
-            from vmv.half_car_run import simulate_half_car  # numba only when it is needed
-
-            return simulate_half_car(self)
-        if self.vehicle_model == 'full_car':
-            from vmv.full_car_run import simulate_full_car
-
-            return simulate_full_car(self)
-        if self.vehicle_model == 'nonlinear_wheelset':
-            from vmv.nonlinear_wheelset_run import simulate_nonlinear_wheelset
-
-            return simulate_nonlinear_wheelset(self)
-        return simulate_run(
-            self.run, self.track_input(), self.vehicle, self.sensor, self.vertical_wheelset()
-        )
+        return self.build_vehicle().simulate(self.run, self.track_input(), self.sensor)
 
     def track_input(self) -> TrackModel:
         """The track the vehicle runs over (``track_model`` selects the section)."""
@@ -457,18 +442,11 @@ def load_scenario(path: Path) -> Scenario:
         text = Path(path).read_text()
     except OSError as error:
         raise ScenarioError(f'cannot read scenario {path}: {error.strerror}') from error
-    scenario = parse_scenario(text, str(path))
-    table = scenario.half_car_contact_table
-    if table and not Path(table).is_absolute():
-        table = str((Path(path).parent / table).resolve())
-        scenario = dataclasses.replace(scenario, half_car_contact_table=table)
-    own = scenario.estimator.model_contact_table
-    if own and not Path(own).is_absolute():
-        estimator = dataclasses.replace(
-            scenario.estimator, model_contact_table=str((Path(path).parent / own).resolve())
-        )
-        scenario = dataclasses.replace(scenario, estimator=estimator)
-    return scenario
+    return parse_scenario(text, str(path), base_dir=Path(path).parent)
+
+
+#: Keys naming a file, relative to the scenario file when they are relative.
+_FILE_KEYS = ('half_car_contact_table', 'estimator.model_contact_table')
 
 
 def _yaml_problem(error: yaml.YAMLError) -> str:
@@ -479,8 +457,9 @@ def _yaml_problem(error: yaml.YAMLError) -> str:
     return ' '.join(f'{problem}{where}'.split())
 
 
-def parse_scenario(text: str, path: str = '<scenario>') -> Scenario:
-    """Validate scenario text (as a file or a bag's ``vmv/scenario`` custom data holds it)."""
+def parse_scenario(text: str, path: str = '<scenario>', base_dir: Path | None = None) -> Scenario:
+    """Validate scenario text (as a file or a bag's ``vmv/scenario`` custom data holds it);
+    relative file keys are relative to ``base_dir`` (the working folder if None)."""
     try:
         document = load_params_yaml(text)  # scalars typed as ROS's own parser types them
     except yaml.YAMLError as error:
@@ -501,6 +480,15 @@ def parse_scenario(text: str, path: str = '<scenario>') -> Scenario:
         if not isinstance(parameters, dict):
             raise ScenarioError(f'{path}: {section}.ros__parameters must be a mapping')
         values.update(_flatten(parameters))
+    for key in _FILE_KEYS:
+        name = values.get(key)
+        if (
+            base_dir is not None
+            and isinstance(name, str)
+            and name
+            and not Path(name).is_absolute()
+        ):
+            values[key] = str((base_dir / name).resolve())
     try:
         return scenario_from_flat(values)
     except ScenarioError as error:

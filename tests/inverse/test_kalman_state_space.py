@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from inverse import EstimatorError
+from inverse.builtin import track_input_vehicle
 from inverse.kalman import KalmanParams, kalman_smooth
 from inverse.kalman_state_space import (
     StateSpaceKalmanParams,
@@ -18,7 +19,7 @@ from inverse.kalman_state_space import (
 from inverse.metrics import sinusoid_amplitude
 from inverse.shaping import sum_of_cosines
 from sim_core import RailGeometry, RunRecord, simulate_run
-from vmv.estimators import batch_estimate, state_space_vehicle
+from vmv.estimators import batch_estimate, estimator_context
 from vmv.scenario import Scenario, load_scenario, scenario_from_flat
 
 NOISE = {'sensor.lateral_noise_std_m': 1e-4, 'sensor.yaw_noise_std_rad': 5e-5}
@@ -52,7 +53,7 @@ def wheelset_run() -> tuple[Scenario, RunRecord]:
 
 def _params(scenario: Scenario, **changes: Any) -> StateSpaceKalmanParams:
     base = StateSpaceKalmanParams.from_parts(
-        vehicle=state_space_vehicle(scenario),
+        vehicle=track_input_vehicle(estimator_context(scenario)),
         spacing_m=scenario.estimator_params().spacing_m,
         sensor=scenario.sensor,
     )
@@ -125,12 +126,10 @@ def test_half_car_sinusoid_in_the_linear_range_is_recovered(
 ) -> None:
     """Against the nonlinear half car's own simulation at 0.1 mm: amplitude within 3 %, closer
     than the Kalman filter on the equivalent single wheelset."""
-    from vmv.half_car_run import simulate_half_car
-
     scenario = scenario_from_flat(
         {**half_car_scenario.flat(), 'track.alignment_wavelength_m': wavelength_m}
     )
-    record = simulate_half_car(scenario)
+    record = scenario.simulate()
     y, psi = record.measured[:, 0], record.measured[:, 1]
     estimate = batch_estimate(scenario, 'kalman_full', y, psi, np.zeros_like(y))
     s = scenario.estimator_params().spacing_m * np.arange(y.size)
@@ -146,7 +145,7 @@ def test_half_car_sinusoid_in_the_linear_range_is_recovered(
 
 
 def test_refusals_name_the_problem(half_car_scenario: Scenario) -> None:
-    vehicle = state_space_vehicle(half_car_scenario)
+    vehicle = track_input_vehicle(estimator_context(half_car_scenario))
     with pytest.raises(EstimatorError, match='unstable at 30 m/s'):
         replace(vehicle, state_matrix=vehicle.state_matrix + 50.0 * np.eye(30))
     with pytest.raises(EstimatorError, match=r'lead_input must be finite with shape \(30,\)'):

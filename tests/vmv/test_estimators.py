@@ -9,9 +9,15 @@ from typing import Any
 import pytest
 
 from inverse import EstimatorError
+from inverse.builtin import kinematic_model
 from inverse.metrics import sinusoid_amplitude
 from vmv import load_scenario
-from vmv.estimators import METHOD_NAMES, batch_estimate, kinematic_model, streaming_estimator
+from vmv.estimators import (
+    batch_estimate,
+    estimator_context,
+    estimator_names,
+    streaming_estimator,
+)
 from vmv.offline import run_offline
 from vmv.scenario import scenario_from_flat
 
@@ -31,7 +37,7 @@ def report(tmp_path_factory: pytest.TempPathFactory) -> dict[str, object]:
 def test_every_estimator_is_in_the_report(report: dict[str, object]) -> None:
     estimators = report['estimators']
     assert isinstance(estimators, dict)
-    assert set(estimators) == set(METHOD_NAMES)
+    assert set(estimators) == set(estimator_names())
     assert estimators['kalman']['source'] == '/track/estimate'
 
 
@@ -122,12 +128,13 @@ def test_half_car_kalman_runs_on_the_equivalent_wheelset() -> None:
     vehicle = estimator.params.vehicle  # type: ignore[attr-defined]
     assert vehicle.conicity == pytest.approx(0.03, abs=0.005)  # RSGEO 1:40, not 0.15
     assert vehicle.mass_kg == scenario.half_car.wheelset_mass_kg
-    kinematic, curve = kinematic_model(scenario, 'kinematic')
+    kinematic, curve = kinematic_model(estimator_context(scenario), 'kinematic')
     assert curve is not None
     assert kinematic.conicity == curve.conicity[0]
     assert (
         kinematic_model(
-            dataclasses.replace(scenario, vehicle_model='linear_wheelset'), 'kinematic'
+            estimator_context(dataclasses.replace(scenario, vehicle_model='linear_wheelset')),
+            'kinematic',
         )[1]
         is None
     )

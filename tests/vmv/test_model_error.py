@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 
 from vmv.errors import ScenarioError
-from vmv.estimators import equivalent_wheelset, estimator_half_car
+from vmv.estimators import estimator_context
 from vmv.offline import run_offline
 from vmv.scenario import load_scenario, scenario_from_flat
 
@@ -21,17 +21,19 @@ def test_the_estimators_vehicle_carries_the_errors() -> None:
         'estimator.model_mass_error': 0.05,
     }
     scenario = scenario_from_flat({**flat, **errors})
-    params, table = estimator_half_car(scenario)
-    simulated = scenario.half_car
+    model = estimator_context(scenario).vehicle.model  # type: ignore[attr-defined]
+    params, simulated = model.params, scenario.half_car
     assert params.primary_lateral_stiffness_n_per_m == pytest.approx(
         1.1 * simulated.primary_lateral_stiffness_n_per_m
     )
     assert params.friction_coefficient == pytest.approx(0.8 * simulated.friction_coefficient)
     assert params.wheelset_mass_kg == pytest.approx(1.05 * simulated.wheelset_mass_kg)
     assert params.car_mass_kg == simulated.car_mass_kg
-    assert table == scenario.half_car_contact_table
+    assert model.contact.name == scenario.half_car_contact_table
     linear = scenario_from_flat({'estimator.model_stiffness_error': -0.5})
-    assert equivalent_wheelset(linear).lateral_stiffness_n_per_m == pytest.approx(
+    assert estimator_context(
+        linear
+    ).vehicle.equivalent_wheelset.lateral_stiffness_n_per_m == pytest.approx(
         0.5 * linear.vehicle.lateral_stiffness_n_per_m
     )
     with pytest.raises(ScenarioError, match=r'model_mass_error must be in \[-0.9, 10\]'):

@@ -1,4 +1,4 @@
-"""The nonlinear wheelset adapter: a scenario becomes a RunRecord on the scenario's grid."""
+"""The nonlinear wheelset as a vehicle of a run: a scenario becomes a RunRecord on the scenario's grid."""
 
 import re
 from pathlib import Path
@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 from vmv import ScenarioError, scenario_from_flat
-from vmv.nonlinear_wheelset_run import nonlinear_wheelset_model, simulate_nonlinear_wheelset
 
 TABLE = Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat'
 BASE = {
     'scenario': 'nonlinear_wheelset',
+    'vehicle_model': 'nonlinear_wheelset',
     'half_car_contact_table': str(TABLE),
     'run.distance_m': 300.0,
     'track.gauge_amplitude_m': 0.0,
@@ -21,7 +21,7 @@ BASE = {
 
 def test_long_wavelength_is_followed_and_the_record_fills_the_grid() -> None:
     scenario = scenario_from_flat(BASE | {'track.alignment_wavelength_m': 80.0})
-    record = simulate_nonlinear_wheelset(scenario)
+    record = scenario.simulate()
     n = scenario.run.samples
     assert record.states.shape == (n, 4)
     assert record.measured.shape == (n, 4)
@@ -43,16 +43,16 @@ def test_long_wavelength_is_followed_and_the_record_fills_the_grid() -> None:
 
 def test_model_is_the_half_cars_leading_wheelset() -> None:
     scenario = scenario_from_flat(BASE | {'half_car.wheelset_mass_kg': 1200.0})
-    model = nonlinear_wheelset_model(scenario)
+    model = scenario.build_vehicle().model
     assert model.params.mass_kg == 1200.0
     assert model.contact.name.endswith('RSGEO_1o40.dat')
 
 
 def test_level_is_refused_and_a_climb_stops_with_where() -> None:
     with pytest.raises(ScenarioError, match='no vertical track input'):
-        simulate_nonlinear_wheelset(scenario_from_flat(BASE | {'track.level_amplitude_m': 1e-3}))
+        scenario_from_flat(BASE | {'track.level_amplitude_m': 1e-3})
     climbing = BASE | {'track.alignment_amplitude_m': 0.03, 'track.alignment_wavelength_m': 10.0}
-    record = simulate_nonlinear_wheelset(scenario_from_flat(climbing))
+    record = scenario_from_flat(climbing).simulate()
     assert re.fullmatch(r'nonlinear wheelset: .* at s = .* m, t = .* s', record.stopped)
     assert record.samples < record.params.samples  # published up to the event
     assert np.all(np.isfinite(record.states))

@@ -88,5 +88,11 @@ def test_a_relative_contact_table_is_relative_to_the_scenario_file(tmp_path: Pat
         '/**:\n  ros__parameters:\n    vehicle_model: half_car\n'
         '    half_car_contact_table: ../tables/rsgeo.dat\n'
     )
+    with pytest.raises(
+        ScenarioError, match=r"half_car_contact_table: no contact table file '.*/tables/rsgeo.dat'"
+    ):
+        load_scenario(folder / 'car.yaml')  # refused before anything runs
+    (tmp_path / 'tables').mkdir()
+    (tmp_path / 'tables' / 'rsgeo.dat').write_text('')
     scenario = load_scenario(folder / 'car.yaml')
     assert scenario.half_car_contact_table == str((tmp_path / 'tables' / 'rsgeo.dat').resolve())

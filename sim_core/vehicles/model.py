@@ -1,0 +1,144 @@
+"""What every vehicle of a run is: the :class:`VehicleModel` protocol and the types it speaks.
+
+A vehicle model runs over a track on a run's sample grid and returns a :class:`~sim_core.RunRecord`
+(the measuring wheelset's states, the sensor's measurement, health). It states its critical speeds
+in one type, :class:`CriticalSpeeds`, and gives the estimators its linear description,
+:class:`EstimatorVehicle`: the equivalent linear wheelset, the contact's equivalent conicity curve
+(for a nonlinear contact), its alignment transfer functions and its state space with the track as
+input. The estimators' model may differ from the simulated vehicle (:class:`ModelError`), as a
+real measuring vehicle's model differs from the vehicle.
+"""
+
+import math
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from sim_core.linear_wheelset import LinearWheelset
+from sim_core.run import RunParams, RunRecord
+from sim_core.sensor import AxleSensor
+
+__all__ = [
+    'AlignmentResponse',
+    'CriticalSpeeds',
+    'EstimatorVehicle',
+    'LinearTrackInput',
+    'ModelError',
+    'VehicleModel',
+    'WheelsetLinearisation',
+]
+
+
+@dataclass(frozen=True, slots=True)
+class CriticalSpeeds:
+    """A vehicle's critical speeds [m/s].
+
+    ``linear_m_s``: the lowest speed at which the centred motion loses stability (a Hopf point of
+    the linearisation; inf when there is none in the range searched). ``nonlinear_m_s``: the
+    lowest speed at which a hunting limit cycle exists (the fold of the bifurcation diagram), or
+    None when the model does not compute it (it needs a ramp of simulations, see vmv stability).
+    """
+
+    linear_m_s: float
+    nonlinear_m_s: float | None = None
+
+    def __post_init__(self) -> None:
+        if not (self.linear_m_s > 0.0 and not math.isnan(self.linear_m_s)):
+            raise ValueError(f'linear_m_s must be > 0 (inf: none), got {self.linear_m_s!r}')
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class ModelError:
+    """How the estimators' model differs from the simulated vehicle: relative errors of the
+    primary suspension stiffnesses, the friction coefficient and the wheelset mass (0.1: 10 %
+    more), and the estimators' own contact table ('' for the simulator's)."""
+
+    stiffness: float = 0.0
+    friction: float = 0.0
+    mass: float = 0.0
+    contact_table: str = ''
+
+
+@dataclass(frozen=True, slots=True, kw_only=True, eq=False)
+class LinearTrackInput:
+    """ẋ = A x + b₁ a(s) + b₂ a(s - L) in time: the vehicle linearised with the alignment a as
+    input under its leading and (a wheelbase L later) trailing wheelset, measured at the states
+    ``lateral_index`` and ``yaw_index`` (leading wheelset y, ψ)."""
+
+    state_matrix: NDArray[np.float64]
+    lead_input: NDArray[np.float64]
+    trail_input: NDArray[np.float64]
+    trail_delay_m: float
+    lateral_index: int
+    yaw_index: int
+
+
+class AlignmentResponse(Protocol):
+    """A linear vehicle by its transfer functions from alignment to (y_w, ψ)."""
+
+    def alignment_response(
+        self, speed_m_s: float, omega_rad_m: ArrayLike
+    ) -> NDArray[np.complex128]: ...
+
+
+class EstimatorVehicle(Protocol):
+    """What the estimators know of a vehicle: its linear descriptions.
+
+    ``equivalent_wheelset``: the single linear wheelset closest to the measuring wheelset (the
+    wheelset itself for the linear wheelset); ``conicity_curve``: (ŷ, tan γe(ŷ)) of a nonlinear
+    contact, None for a conical wheel; ``alignment_model``: a :class:`LinearWheelset` or an
+    :class:`AlignmentResponse`; :meth:`track_input`: the state space at a speed.
+    """
+
+    @property
+    def equivalent_wheelset(self) -> LinearWheelset: ...
+
+    @property
+    def conicity_curve(self) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None: ...
+
+    @property
+    def alignment_model(self) -> LinearWheelset | AlignmentResponse: ...
+
+    def track_input(self, speed_m_s: float) -> LinearTrackInput: ...
+
+
+class VehicleModel(Protocol):
+    """A vehicle that runs over a track on a run's grid (built by its :class:`VehicleKind`)."""
+
+    def simulate(self, run: RunParams, track: Any, sensor: AxleSensor) -> RunRecord:
+        """The run over ``track``: states of the measuring wheelset, measurement, health."""
+        ...
+
+    def critical_speeds(self) -> CriticalSpeeds:
+        """Linear (and, where known, nonlinear) critical speed."""
+        ...
+
+    def estimator_vehicle(self, error: ModelError) -> EstimatorVehicle:
+        """The linear descriptions of this vehicle as the estimators model it, with ``error``."""
+        ...
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class WheelsetLinearisation:
+    """An :class:`EstimatorVehicle` that is one linear wheelset (optionally with the conicity
+    curve of the nonlinear contact it stands for)."""
+
+    equivalent_wheelset: LinearWheelset
+    conicity_curve: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
+
+    @property
+    def alignment_model(self) -> LinearWheelset:
+        return self.equivalent_wheelset
+
+    def track_input(self, speed_m_s: float) -> LinearTrackInput:
+        A, B = self.equivalent_wheelset.state_matrices(speed_m_s)
+        return LinearTrackInput(
+            state_matrix=A,
+            lead_input=B,
+            trail_input=np.zeros_like(B),
+            trail_delay_m=0.0,
+            lateral_index=0,
+            yaw_index=1,
+        )
