@@ -9,7 +9,7 @@ from typing import Any
 
 from vmv.errors import PipelineError, ScenarioError
 from vmv.scenario import SCHEMA, Scenario, load_scenario, scenario_to_yaml
-from vmv.shipped import case_argument, config_dir, shipped_cases
+from vmv.shipped import case_argument, config_dir, key_value, shipped_cases
 
 __all__ = ['main']
 
@@ -166,15 +166,6 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
     return 0
 
 
-def _key_value(text: str) -> tuple[str, Any]:
-    from vmv.params_yaml import ros_scalar
-
-    key, equals, value = text.partition('=')
-    if not equals or not key:
-        raise argparse.ArgumentTypeError(f'expected KEY=VALUE, got {text!r}')
-    return key, ros_scalar(value) if value else ''  # typed as a params file types it
-
-
 def _cmd_cases(args: argparse.Namespace) -> int:
     listed = shipped_cases()
     width = max(len(case.name) for case in listed)
@@ -274,7 +265,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     sweep.add_argument(
         '--set',
-        type=_key_value,
+        type=key_value,
         action='append',
         default=[],
         metavar='KEY=VALUE',

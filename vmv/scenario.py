@@ -92,6 +92,32 @@ class EstimatorSection:
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
+class StabilitySection:
+    """`vmv stability`: the eigenvalue scan for the Hopf point and the ramp down the hunting
+    branch for the fold (sim_core/stability.py)."""
+
+    scan_first_m_s: float = 10.0
+    scan_last_m_s: float = 250.0
+    scan_count: int = 25
+    ramp_m_s2: float = -0.5
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.scan_first_m_s) and self.scan_first_m_s > 0):
+            raise ScenarioError(f'scan_first_m_s must be > 0, got {self.scan_first_m_s!r}')
+        if not (math.isfinite(self.scan_last_m_s) and self.scan_last_m_s > self.scan_first_m_s):
+            raise ScenarioError(
+                f'scan_last_m_s must be > scan_first_m_s {self.scan_first_m_s!r}, got '
+                f'{self.scan_last_m_s!r}'
+            )
+        if self.scan_count < 2:
+            raise ScenarioError(f'scan_count must be >= 2, got {self.scan_count!r}')
+        if not (math.isfinite(self.ramp_m_s2) and self.ramp_m_s2 < 0):
+            raise ScenarioError(
+                f'ramp_m_s2 must be < 0 (a ramp down the branch), got {self.ramp_m_s2!r}'
+            )
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
 class VerticalSection:
     """Vertical suspension and contact of the wheelset; its mass and wheel load are in ``vehicle``."""
 
@@ -162,6 +188,7 @@ _SECTIONS: dict[str, type] = {
     'estimator': EstimatorSection,
     'comparator': ComparatorParams,
     'pipeline': PipelineParams,
+    'stability': StabilitySection,
 }
 
 _DESCRIPTIONS = {
@@ -193,6 +220,11 @@ _DESCRIPTIONS = {
     'comparator.output_dir': 'folder that receives the run folder <scenario>/',
     'comparator.idle_timeout_s': 'wall time without messages after which the comparator '
     'finalises the run with whatever is missing counted as dropped [s]',
+    'stability.scan_first_m_s': 'vmv stability: first speed of the eigenvalue scan [m/s]',
+    'stability.scan_last_m_s': 'vmv stability: last speed of the eigenvalue scan [m/s]',
+    'stability.scan_count': 'vmv stability: speeds in the eigenvalue scan',
+    'stability.ramp_m_s2': 'vmv stability: acceleration of the ramp down the hunting branch '
+    '(< 0) [m/s²]',
     'comparator.transient_s': 'simulated time left out of the evaluation (transient) [s]; the '
     'evaluation also starts after the track run-in',
 }
@@ -297,6 +329,7 @@ class Scenario:
     estimator: EstimatorSection = field(default_factory=EstimatorSection)
     comparator: ComparatorParams = field(default_factory=ComparatorParams)
     pipeline: PipelineParams = field(default_factory=PipelineParams)
+    stability: StabilitySection = field(default_factory=StabilitySection)
 
     def __post_init__(self) -> None:
         if not _NAME.match(self.name):

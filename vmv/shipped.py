@@ -10,6 +10,7 @@ import argparse
 import sys
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from vmv.errors import ScenarioError
 
@@ -18,6 +19,7 @@ __all__ = [
     'ShippedCase',
     'case_argument',
     'config_dir',
+    'key_value',
     'resolve_case',
     'share_dirs',
     'shipped_cases',
@@ -112,3 +114,14 @@ def case_argument(text: str) -> Path:
         return resolve_case(text)
     except ScenarioError as error:
         raise argparse.ArgumentTypeError(str(error)) from None
+
+
+def key_value(text: str) -> tuple[str, Any]:
+    """argparse type of ``--set KEY=VALUE``: the value typed as a params file types it (empty:
+    the empty string)."""
+    from vmv.params_yaml import ros_scalar
+
+    key, equals, value = text.partition('=')
+    if not equals or not key:
+        raise argparse.ArgumentTypeError(f'expected KEY=VALUE, got {text!r}')
+    return key, ros_scalar(value) if value else ''

@@ -6,19 +6,21 @@
 /**:
   ros__parameters:
     scenario: dytsi_full_car
-    full_car:
+    vehicle_model: full_car
+    half_car_contact_table: ../../data/dtu-rsgeo/RSGEO_1o40.dat
+    run:
       speed_m_s: 40.0
       distance_m: 400.0
       spacing_m: 0.25
-      contact:
-        table: rsgeo
-        path: ../../data/dtu-rsgeo/RSGEO_1o40.dat
-      vehicle:
-        creep_law: shen_hedrick_elkins
-        friction_coefficient: 0.15
-      track:
-        alignment_amplitude_m: 0.0
-        gauge_amplitude_m: 0.0
-      stability:
-        scan_speeds_m_s: [60.0, 160.0, 11]
-        ramp_m_s2: -0.5
+    full_car:
+      creep_law: shen_hedrick_elkins
+      friction_coefficient: 0.15
+    track:
+      alignment_amplitude_m: 0.0
+      gauge_amplitude_m: 0.0
+      level_amplitude_m: 0.0
+    stability:
+      scan_first_m_s: 60.0
+      scan_last_m_s: 160.0
+      scan_count: 11
+      ramp_m_s2: -0.5

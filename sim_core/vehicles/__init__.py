@@ -97,14 +97,37 @@ def _starts_centred(scenario: Any) -> None:
         )
 
 
-def _on_contact_table(scenario: Any) -> None:
-    """The nonlinear vehicles: a lateral track and contact tables that exist."""
-    from sim_core.vehicles.rail_vehicle import check_contact_table, check_lateral_track
+def _on_contact_table(half_car: Callable[[Any], Any]) -> Callable[[Any], None]:
+    """The check of a nonlinear vehicle whose half car (for the S1002 contact) ``half_car`` gives:
+    a lateral track, contact tables that exist, a gauge variation the contact can hold."""
 
-    sinusoidal = scenario.track if scenario.track_model == 'sinusoidal' else None
-    check_lateral_track(scenario.vehicle_model, scenario.run, scenario.track_input(), sinusoidal)
-    check_contact_table('half_car_contact_table', scenario.half_car_contact_table)
-    check_contact_table('estimator.model_contact_table', scenario.estimator.model_contact_table)
+    def check(scenario: Any) -> None:
+        from sim_core.vehicles.rail_vehicle import (
+            check_contact_table,
+            check_gauge_clearance,
+            check_lateral_track,
+        )
+
+        sinusoidal = scenario.track if scenario.track_model == 'sinusoidal' else None
+        check_lateral_track(
+            scenario.vehicle_model, scenario.run, scenario.track_input(), sinusoidal
+        )
+        check_contact_table('half_car_contact_table', scenario.half_car_contact_table)
+        check_contact_table(
+            'estimator.model_contact_table', scenario.estimator.model_contact_table
+        )
+        if sinusoidal is not None:
+            check_gauge_clearance(sinusoidal, half_car(scenario), scenario.half_car_contact_table)
+
+    return check
+
+
+def _half_car_section(scenario: Any) -> Any:
+    return scenario.half_car
+
+
+def _full_car_section(scenario: Any) -> Any:
+    return scenario.full_car.half_car_params
 
 
 def _nonlinear_wheelset(scenario: Any) -> VehicleModel:
@@ -138,7 +161,7 @@ register_vehicle(
         'nonlinear_wheelset',
         'the leading wheelset of section half_car on its contact table',
         _nonlinear_wheelset,
-        _on_contact_table,
+        _on_contact_table(_half_car_section),
     )
 )
 register_vehicle(
@@ -146,7 +169,7 @@ register_vehicle(
         'half_car',
         "section half_car: seed 002's Cooperrider bogie under half a car",
         _half_car,
-        _on_contact_table,
+        _on_contact_table(_half_car_section),
     )
 )
 register_vehicle(
@@ -155,6 +178,6 @@ register_vehicle(
         "section full_car: DYTSI's car body on two Cooperrider bogies; the sensor on "
         'full_car.measuring_wheelset',
         _full_car,
-        _on_contact_table,
+        _on_contact_table(_full_car_section),
     )
 )

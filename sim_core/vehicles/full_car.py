@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from sim_core.full_car import STATE_NAMES, FullCarModel, FullCarParams, static_equilibrium
+from sim_core.half_car import HalfCarRun
 from sim_core.run import RunParams, RunRecord
 from sim_core.sensor import AxleSensor
 from sim_core.track import RailGeometry
@@ -93,21 +94,25 @@ class FullCarVehicle:
     def model(self) -> FullCarModel:
         return full_car_model(self.params, self.contact_table)
 
-    def simulate(self, run: RunParams, track: Any, sensor: AxleSensor) -> RunRecord:
+    def compiled_run(self, run: RunParams, track: Any) -> HalfCarRun:
+        """The compiled run over the run's grid, the measuring wheelset at s, from the static
+        equilibrium with every body displaced by ``run.initial_lateral_m``."""
         from sim_core.full_car_fast import simulate_fast  # numba only when it is needed
 
         model = self.model
-        wheelset = self.params.measuring_wheelset
-        offset = model.wheelset_offsets_m[wheelset - 1]
+        offset = model.wheelset_offsets_m[self.params.measuring_wheelset - 1]
         x0 = static_equilibrium(model, run.speed_m_s)
-        x0[_LATERAL] += run.initial_lateral_m  # every body: the suspension stays unstrained
-        n = run.samples
+        x0[_LATERAL] += run.initial_lateral_m  # the suspension stays unstrained
         step_m = run.speed_m_s * run.period_ns * 1e-9
-        result = simulate_fast(
-            model, _Ahead(track, offset), speed_m_s=run.speed_m_s, distance_m=(n - 1) * step_m,
-            x0=x0, spacing_m=step_m,
+        return simulate_fast(
+            model, _Ahead(track, offset), speed_m_s=run.speed_m_s,
+            distance_m=(run.samples - 1) * step_m, x0=x0, spacing_m=step_m,
         )  # fmt: skip
-        n, stopped = record_length(result, n, 'full car')
+
+    def simulate(self, run: RunParams, track: Any, sensor: AxleSensor) -> RunRecord:
+        wheelset = self.params.measuring_wheelset
+        result = self.compiled_run(run, track)
+        n, stopped = record_length(result, run.samples, 'full car')
         columns = _columns(wheelset)
         rows = result.states[:n]
         states, vertical_states = rows[:, columns[:4]], rows[:, columns[4:]]

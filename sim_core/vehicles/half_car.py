@@ -16,7 +16,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from sim_core.half_car import STATE_NAMES, HalfCarModel, HalfCarParams, static_equilibrium
+from sim_core.half_car import (
+    STATE_NAMES,
+    HalfCarModel,
+    HalfCarParams,
+    HalfCarRun,
+    static_equilibrium,
+)
 from sim_core.half_car_linear import (
     TRACK_COMPONENTS,
     HalfCarResponse,
@@ -141,19 +147,23 @@ class HalfCarVehicle:
     def model(self) -> HalfCarModel:
         return half_car_model(self.params, self.contact_table)
 
-    def simulate(self, run: RunParams, track: Any, sensor: AxleSensor) -> RunRecord:
+    def compiled_run(self, run: RunParams, track: Any) -> HalfCarRun:
+        """The compiled run over the run's grid from the static equilibrium, every body displaced
+        by ``run.initial_lateral_m`` (the suspension stays unstrained)."""
         from sim_core.half_car_fast import simulate_fast  # numba only when it is needed
 
         model = self.model
         x0 = static_equilibrium(model, run.speed_m_s)
-        x0[_LATERAL] += run.initial_lateral_m  # every body: the suspension stays unstrained
-        n = run.samples
+        x0[_LATERAL] += run.initial_lateral_m
         step_m = run.speed_m_s * run.period_ns * 1e-9
-        result = simulate_fast(
-            model, track, speed_m_s=run.speed_m_s, distance_m=(n - 1) * step_m, x0=x0,
+        return simulate_fast(
+            model, track, speed_m_s=run.speed_m_s, distance_m=(run.samples - 1) * step_m, x0=x0,
             spacing_m=step_m,
         )  # fmt: skip
-        n, stopped = record_length(result, n, 'half car')
+
+    def simulate(self, run: RunParams, track: Any, sensor: AxleSensor) -> RunRecord:
+        result = self.compiled_run(run, track)
+        n, stopped = record_length(result, run.samples, 'half car')
         rows = result.states[:n]
         states, vertical_states = rows[:, _COLUMNS[:4]], rows[:, _COLUMNS[4:]]
         rails = track.sample(grid(run, n)[1])

@@ -31,6 +31,7 @@ from sim_core.track import RailGeometry
 __all__ = [
     'SimulatedRun',
     'check_contact_table',
+    'check_gauge_clearance',
     'check_lateral_track',
     'grid',
     'measured_record',
@@ -73,6 +74,18 @@ def check_contact_table(key: str, table: str) -> None:
     """Refuse a contact table file that cannot be read, before anything runs."""
     if table and not Path(table).is_file():
         raise ValueError(f'{key}: no contact table file {table!r}')
+
+
+def check_gauge_clearance(track: Any, params: HalfCarParams, table: str) -> None:
+    """Refuse a gauge variation whose half exceeds the contact's flange clearance: the wheelset
+    could not fit between the rails (both flanges at once), which no contact table holds."""
+    contact = rail_contact(params, table)
+    clearance = min(contact.climb_left_m, -contact.climb_right_m)
+    if 0.5 * track.gauge_amplitude_m >= clearance:
+        raise ValueError(
+            f'track.gauge_amplitude_m = {track.gauge_amplitude_m!r}: half of it must stay below '
+            f'the flange clearance {clearance:.4g} m of the contact table'
+        )
 
 
 def check_lateral_track(vehicle: str, run: RunParams, track: Any, sinusoidal: Any) -> None:

@@ -161,5 +161,7 @@ def test_its_check_refuses_at_the_boundary() -> None:
 
 
 def test_without_registration_the_names_are_refused() -> None:
-    with pytest.raises(ScenarioError, match="vehicle_model must be one of .* got 'rigid_follower'"):
+    with pytest.raises(
+        ScenarioError, match=r"vehicle_model must be one of .* got 'rigid_follower'"
+    ):
         scenario_from_flat(FLAT)
