@@ -475,7 +475,7 @@ def load_scenario(path: Path) -> Scenario:
         text = Path(path).read_text()
     except OSError as error:
         raise ScenarioError(f'cannot read scenario {path}: {error.strerror}') from error
-    return parse_scenario(text, str(path), base_dir=Path(path).parent)
+    return parse_scenario(text, str(path), base_dir=Path(path).parent, name=Path(path).stem)
 
 
 #: Keys naming a file, relative to the scenario file when they are relative.
@@ -490,9 +490,13 @@ def _yaml_problem(error: yaml.YAMLError) -> str:
     return ' '.join(f'{problem}{where}'.split())
 
 
-def parse_scenario(text: str, path: str = '<scenario>', base_dir: Path | None = None) -> Scenario:
+def parse_scenario(
+    text: str, path: str = '<scenario>', base_dir: Path | None = None, name: str | None = None
+) -> Scenario:
     """Validate scenario text (as a file or a bag's ``vmv/scenario`` custom data holds it);
-    relative file keys are relative to ``base_dir`` (the working folder if None)."""
+    relative file keys are relative to ``base_dir`` (the working folder if None). Text without a
+    ``scenario`` key is named ``name`` (a file's stem), or refused if there is none: a run folder
+    is never silently named ``demo``."""
     try:
         document = load_params_yaml(text)  # scalars typed as ROS's own parser types them
     except yaml.YAMLError as error:
@@ -513,15 +517,19 @@ def parse_scenario(text: str, path: str = '<scenario>', base_dir: Path | None = 
         if not isinstance(parameters, dict):
             raise ScenarioError(f'{path}: {section}.ros__parameters must be a mapping')
         values.update(_flatten(parameters))
+    if 'scenario' not in values:
+        if name is None:
+            raise ScenarioError(f'{path}: no scenario key (the name of the run and its folder)')
+        values['scenario'] = name
     for key in _FILE_KEYS:
-        name = values.get(key)
+        file = values.get(key)
         if (
             base_dir is not None
-            and isinstance(name, str)
-            and name
-            and not Path(name).is_absolute()
+            and isinstance(file, str)
+            and file
+            and not Path(file).is_absolute()
         ):
-            values[key] = str((base_dir / name).resolve())
+            values[key] = str((base_dir / file).resolve())
     try:
         return scenario_from_flat(values)
     except ScenarioError as error:

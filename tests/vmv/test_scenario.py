@@ -1,10 +1,12 @@
 """Scenario files: round trip, and bad input rejected with the key, expectation and value."""
 
+import shutil
 from pathlib import Path
 
 import pytest
 
 from vmv import Scenario, ScenarioError, load_scenario, scenario_from_flat, scenario_to_yaml
+from vmv.scenario import parse_scenario
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -94,5 +96,23 @@ def test_a_relative_contact_table_is_relative_to_the_scenario_file(tmp_path: Pat
         load_scenario(folder / 'car.yaml')  # refused before anything runs
     (tmp_path / 'tables').mkdir()
     (tmp_path / 'tables' / 'rsgeo.dat').write_text('')
+    with pytest.raises(ScenarioError, match='expected a header and at least two rows'):
+        load_scenario(folder / 'car.yaml')  # not a table: refused before anything runs
+    shutil.copy(
+        Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat',
+        tmp_path / 'tables' / 'rsgeo.dat',
+    )
     scenario = load_scenario(folder / 'car.yaml')
     assert scenario.half_car_contact_table == str((tmp_path / 'tables' / 'rsgeo.dat').resolve())
+
+
+def test_a_file_without_a_name_is_named_after_the_file(tmp_path: Path) -> None:
+    """Never silently 'demo' (whose run folder it would overwrite)."""
+    path = tmp_path / 'curve_survey.yaml'
+    path.write_text('/**:\n  ros__parameters:\n    run: {speed_m_s: 20.0}\n')
+    assert load_scenario(path).name == 'curve_survey'
+    (tmp_path / 'bad name.yaml').write_text(path.read_text())
+    with pytest.raises(ScenarioError, match='scenario must be a folder name'):
+        load_scenario(tmp_path / 'bad name.yaml')
+    with pytest.raises(ScenarioError, match='no scenario key'):
+        parse_scenario(path.read_text(), 'bag')

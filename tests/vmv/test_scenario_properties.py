@@ -44,7 +44,7 @@ def _file(raw: dict[str, str], complete: bool = False) -> str:
 def _outcome(text: str) -> str | None:
     """None for a valid scenario, else the error, checked to be one line naming the file."""
     try:
-        parse_scenario(text, 'case.yaml')
+        parse_scenario(text, 'case.yaml', name='case')
     except ScenarioError as error:
         message = str(error)
     else:
