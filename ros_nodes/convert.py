@@ -30,6 +30,7 @@ _PARAMETER_TYPES = {
     int: ParameterType.PARAMETER_INTEGER,
     str: ParameterType.PARAMETER_STRING,
     bool: ParameterType.PARAMETER_BOOL,
+    tuple: ParameterType.PARAMETER_DOUBLE_ARRAY,
 }
 
 
@@ -127,7 +128,7 @@ def declare_scenario(node: Node, mutable: frozenset[str] = frozenset()) -> Scena
                 f'in [{spec.range[0]:g}, {spec.range[1]:g}]' if spec.range else spec.kind.__name__
             )
             raise ScenarioError(f'{name} must be {expected}, got {given!r}') from error
-        values[name] = parameter.value
+        values[name] = tuple(parameter.value) if spec.kind is tuple else parameter.value
     return scenario_from_flat(values)
 
 

@@ -32,6 +32,7 @@ from sim_core.track import TrackModel
 from sim_core.vehicles import VehicleModel, vehicle_kind, vehicle_names
 from vmv.errors import ScenarioError
 from vmv.estimators import estimator_names, streaming_names
+from vmv.kinematic_section import KinematicSection
 from vmv.params_yaml import load_params_yaml
 
 __all__ = [
@@ -189,6 +190,7 @@ _SECTIONS: dict[str, type] = {
     'comparator': ComparatorParams,
     'pipeline': PipelineParams,
     'stability': StabilitySection,
+    'kinematic': KinematicSection,
 }
 
 _DESCRIPTIONS = {
@@ -330,6 +332,7 @@ class Scenario:
     comparator: ComparatorParams = field(default_factory=ComparatorParams)
     pipeline: PipelineParams = field(default_factory=PipelineParams)
     stability: StabilitySection = field(default_factory=StabilitySection)
+    kinematic: KinematicSection = field(default_factory=KinematicSection)
 
     def __post_init__(self) -> None:
         if not _NAME.match(self.name):
@@ -400,6 +403,12 @@ class Scenario:
 
 
 def _coerce(spec: ParameterSpec, value: Any) -> Any:
+    if spec.kind is tuple:  # a list of doubles (a ROS double array)
+        if not isinstance(value, (list, tuple)) or not all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) for v in value
+        ):
+            raise ScenarioError(f'{spec.name} must be a list of numbers, got {value!r}')
+        return tuple(_coerce(ParameterSpec(spec.name, float, 0.0, ''), v) for v in value)
     if spec.kind is float and isinstance(value, int) and not isinstance(value, bool):
         return float(value)
     if type(value) is not spec.kind:
@@ -544,5 +553,5 @@ def scenario_to_yaml(scenario: Scenario) -> str:
         node = tree
         for parent in parents:
             node = node.setdefault(parent, {})
-        node[leaf] = value
+        node[leaf] = list(value) if isinstance(value, tuple) else value
     return yaml.safe_dump({'/**': {'ros__parameters': tree}}, sort_keys=False)

@@ -7,7 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from vmv.kinematic_cli import add_parsers, load_kinematic_case
+from vmv.kinematic_cli import add_parsers
+from vmv.scenario import load_scenario
 
 CASE = Path(__file__).resolve().parents[2] / 'config' / 'cases' / 'meijaard2016.yaml'
 
@@ -50,20 +51,22 @@ def test_text_output_and_roller_rig(tmp_path: Path, capsys: pytest.CaptureFixtur
 @pytest.mark.parametrize(
     ('body', 'match'),
     [
-        ('    kinematic:\n      cone_angle_deg: 5.0\n', 'unknown key kinematic.cone_angle_deg'),
+        (
+            '    kinematic:\n      cone_angle_deg: 5.0\n',
+            r'unknown scenario key\(s\) kinematic.cone_angle_deg',
+        ),
         ("    kinematic:\n      rolling_radius_m: '0.45'\n", 'kinematic.rolling_radius_m must be'),
         ('    kinematic:\n      support: curve\n', 'kinematic.support must be'),
         ('    kinematic:\n      amplitudes_m: [0.01, -0.02]\n', 'kinematic.amplitudes_m must be'),
-        ('    kinematic:\n      amplitudes_m: 0.01\n', 'kinematic.amplitudes_m must be a non'),
+        ('    kinematic:\n      amplitudes_m: 0.01\n', 'kinematic.amplitudes_m must be a list'),
         (
             '    kinematic:\n      rail_profile_radius_m: 0.8\n',
             'must exceed rail_profile_radius_m',
         ),
         ('    kinematic:\n      contact_half_distance_m: -0.75\n', 'contact_half_distance_m must'),
-        ('    run:\n      speed_m_s: 10.0\n', 'no .* kinematic'),
         (
             '    kinematic:\n      profiles: tabulated\n      wheel: nowhere.prw\n',
-            "kinematic: wheel profile 'nowhere.prw' is neither",
+            "kinematic.wheel profile 'nowhere.prw' is neither",
         ),
     ],
 )
@@ -90,8 +93,8 @@ def test_amplitude_beyond_the_profiles_is_an_error(capsys: pytest.CaptureFixture
     assert 'left the circular profile' in capsys.readouterr().err
 
 
-def test_loader_reads_the_shipped_case() -> None:
-    case = load_kinematic_case(CASE)
+def test_the_shipped_case_is_a_scenario() -> None:
+    case = load_scenario(CASE).kinematic
     assert case.support == 'tangent'
     assert case.contact_half_distance_m == 0.75
     assert case.amplitudes_m[-1] == 0.1
