@@ -57,6 +57,37 @@ def test_files_a_shipped_case_names_exist_inside_the_repository(path: Path) -> N
         assert target.is_file(), f'{path.name}: {reference} does not exist'
 
 
+@pytest.mark.parametrize(
+    'path', [p for p in CONFIG_FILES if p.parent.name != 'studies'], ids=lambda p: p.stem
+)
+def test_every_shipped_scenario_and_case_is_one_valid_format(
+    path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """`vmv scenario --check` accepts every shipped case (the format of vmv run, stability,
+    half-car and kinematic alike) under the name it gives itself."""
+    assert main(['scenario', '--check', str(path)]) == 0
+    assert f"valid scenario '{path.stem}'" in capsys.readouterr().out
+
+
+def test_a_shipped_case_made_unrunnable_is_refused_by_the_check(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """What would fail in simulate() is refused by `vmv scenario --check` before anything runs:
+    a level under the half car (no vertical track input), a contact table that is not there."""
+    text = (REPO / 'config' / 'cases' / 'true_christiansen_30.yaml').read_text()
+    text = text.replace('../../data/', f'{REPO}/data/')  # the copies sit elsewhere
+    cases = {
+        'level': text.replace('level_amplitude_m: 0.0', 'level_amplitude_m: 0.001'),
+        'table': text.replace('RSGEO_1o40.dat', 'RSGEO_1o80.dat'),
+    }
+    for name, body in cases.items():
+        (tmp_path / f'{name}.yaml').write_text(body)
+        assert main(['scenario', '--check', str(tmp_path / f'{name}.yaml')]) == 2
+    err = capsys.readouterr().err
+    assert 'no vertical track input' in err
+    assert "no contact table file '" in err
+
+
 def test_a_case_is_found_by_name_or_by_path(tmp_path: Path) -> None:
     shipped = REPO / 'config' / 'cases' / 'true_christiansen_60.yaml'
     assert resolve_case('true_christiansen_60').resolve() == shipped
