@@ -38,7 +38,7 @@ def _grid_line(recording: Recording) -> str:
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from vmv.cli import _headline
+    from vmv.cli import print_run
     from vmv.report import write_report
 
     recording = _recording(args, need_truth=True)
@@ -46,8 +46,8 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     folder.mkdir(parents=True, exist_ok=True)
     extra = {'recording': recording.describe()}
     report = write_report(folder, recording.bag, recording.scenario, recording.losses(), extra)
-    print(_headline(folder, report))
-    if not recording.grid.on_grid:
+    print_run(folder, report, args.json)
+    if not recording.grid.on_grid and not args.json:
         print(_grid_line(recording))
     return 0
 
@@ -142,6 +142,7 @@ def add_parsers(subparsers: 'argparse._SubParsersAction[argparse.ArgumentParser]
     compare.add_argument(
         '-o', '--output', type=Path, help="folder for the report (default: the bag's parent)"
     )
+    compare.add_argument('--json', action='store_true', help='print the report as one JSON object')
     compare.set_defaults(func=_cmd_compare)
     estimate = subparsers.add_parser(
         'estimate',

@@ -1,6 +1,7 @@
 """The ``vmv`` command line: demo, run, scenario, and the engineering tools."""
 
 import argparse
+import json
 import math
 import sys
 from collections.abc import Callable
@@ -69,7 +70,13 @@ def _headline(folder: Path, report: dict[str, Any]) -> str:
     return '\n'.join(lines)
 
 
-def _run(scenario_file: Path, offline: bool, output_dir: Path | None) -> int:
+def print_run(folder: Path, report: dict[str, Any], as_json: bool) -> None:
+    """What a command that makes a run folder prints: its headline, or with ``--json`` one JSON
+    object (the report, with the folder), last line."""
+    print(json.dumps({'folder': str(folder), **report}) if as_json else _headline(folder, report))
+
+
+def _run(scenario_file: Path, offline: bool, output_dir: Path | None, as_json: bool) -> int:
     scenario = load_scenario(scenario_file)
     if offline:
         from vmv.offline import run_offline
@@ -79,16 +86,16 @@ def _run(scenario_file: Path, offline: bool, output_dir: Path | None) -> int:
         from vmv.pipeline import run_dds
 
         folder, report = run_dds(scenario_file, scenario, output_dir)
-    print(_headline(folder, report))
+    print_run(folder, report, as_json)
     return 0
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    return _run(args.scenario, args.offline, args.output)
+    return _run(args.scenario, args.offline, args.output, args.json)
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    return _run(config_dir() / 'demo.yaml', args.offline, args.output)
+    return _run(config_dir() / 'demo.yaml', args.offline, args.output, args.json)
 
 
 def _cmd_replay(args: argparse.Namespace) -> int:
@@ -123,7 +130,7 @@ def _cmd_replay(args: argparse.Namespace) -> int:
         scenario_file.write_text(recorded)
         scenario = load_scenario(scenario_file)
         folder, report = replay_dds(bag, scenario_file, scenario, args.output, rate=args.rate)
-    print(_headline(folder, report))
+    print_run(folder, report, args.json)
     return 0
 
 
@@ -144,6 +151,11 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     (out / 'report.md').write_text(study_markdown(study, rows, maps, wall))
     failed = sum(r['status'] == 'failed' for r in rows)
     stopped = sum(r['status'] == 'stopped' for r in rows)
+    if args.json:
+        summary = {'study': study.name, 'tasks': len(rows), 'failed': failed, 'stopped': stopped}
+        paths = {'results': str(out / 'results.csv'), 'report': str(out / 'report.md')}
+        print(json.dumps(summary | {'wall_s': wall} | paths))
+        return 0
     print(
         f'{len(rows)} tasks ({failed} failed, {stopped} stopped: the vehicle derailed) in '
         f'{wall:.1f} s: {out / "results.csv"}, '
@@ -160,7 +172,10 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
             )
     elif args.check:
         scenario = load_scenario(args.check)
-        print(f'{args.check}: valid scenario {scenario.name!r}')
+        if args.json:
+            print(json.dumps({'file': str(args.check), 'scenario': scenario.name, 'valid': True}))
+        else:
+            print(f'{args.check}: valid scenario {scenario.name!r}')
     else:
         print(scenario_to_yaml(Scenario()), end='')
     return 0
@@ -168,6 +183,16 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
 
 def _cmd_cases(args: argparse.Namespace) -> int:
     listed = shipped_cases()
+    if args.json:
+        print(
+            json.dumps(
+                [
+                    {'name': c.name, 'kind': c.kind, 'summary': c.summary, 'path': str(c.path)}
+                    for c in listed
+                ]
+            )
+        )
+        return 0
     width = max(len(case.name) for case in listed)
     for case in listed:
         print(f'{case.name:{width}s}  {case.kind:8s}  {case.summary}')
@@ -184,7 +209,9 @@ def _parser() -> argparse.ArgumentParser:
         'reconstruct the lateral rail geometry from axle measurements, and measure where the '
         'inversion fails.',
     )
-    commands = parser.add_subparsers(title='commands', metavar='COMMAND', required=True)
+    commands = parser.add_subparsers(
+        title='commands', metavar='COMMAND', dest='command', required=True
+    )
 
     def run_options(p: argparse.ArgumentParser) -> None:
         p.add_argument('--offline', action='store_true', help='run in-process without DDS')
@@ -195,6 +222,7 @@ def _parser() -> argparse.ArgumentParser:
             help='folder for the run folder '
             '(default: comparator.output_dir of the scenario, normally runs/)',
         )
+        p.add_argument('--json', action='store_true', help='print the report as one JSON object')
 
     demo = commands.add_parser('demo', help='run the three nodes on the shipped demo scenario')
     run_options(demo)
@@ -213,6 +241,7 @@ def _parser() -> argparse.ArgumentParser:
     group.add_argument(
         '--check', type=case_argument, metavar='FILE', help='validate a scenario file or case'
     )
+    scenario.add_argument('--json', action='store_true', help='with --check: one JSON object')
     scenario.set_defaults(func=_cmd_scenario)
     replay = commands.add_parser(
         'replay', help='republish a recorded bag (with --estimate: re-estimate it into a new run)'
@@ -231,7 +260,8 @@ def _parser() -> argparse.ArgumentParser:
     )
     replay.add_argument('--loop', action='store_true', help='play again until interrupted')
     replay.add_argument(
-        '--start-offset',
+        '--start-offset-s',
+        dest='start_offset',
         type=float,
         default=0.0,
         metavar='S',
@@ -249,6 +279,9 @@ def _parser() -> argparse.ArgumentParser:
         type=Path,
         default=Path('runs/replayed'),
         help='folder for the new run folder (with --estimate)',
+    )
+    replay.add_argument(
+        '--json', action='store_true', help='with --estimate: print the report as one JSON object'
     )
     replay.set_defaults(func=_cmd_replay)
     sweep = commands.add_parser(
@@ -272,10 +305,12 @@ def _parser() -> argparse.ArgumentParser:
         help='scenario key for every task (typed as in a params file; empty: the empty string), '
         'repeatable',
     )
+    sweep.add_argument('--json', action='store_true', help='print the summary as one JSON object')
     sweep.set_defaults(func=_cmd_sweep)
     cases = commands.add_parser(
         'cases', help='list the shipped scenarios, cases and studies (each usable by name)'
     )
+    cases.add_argument('--json', action='store_true', help='print the list as one JSON array')
     cases.set_defaults(func=_cmd_cases)
     for module in _TOOLS:
         _add_tool(commands, module)
@@ -296,10 +331,10 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args.func(args))
     except (ScenarioError, PipelineError, ValueError) as error:
-        print(f'vmv: error: {error}', file=sys.stderr)
+        print(f'vmv {args.command}: error: {error}', file=sys.stderr)  # as argparse's own
         return 2
     except KeyboardInterrupt:
-        print('vmv: interrupted', file=sys.stderr)
+        print(f'vmv {args.command}: interrupted', file=sys.stderr)
         return 130
 
 

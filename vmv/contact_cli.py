@@ -259,7 +259,13 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:  # type: ignore
     )
     _pair_options(contact)
     contact.add_argument('--json', action='store_true', help='print the table as JSON arrays')
-    contact.add_argument('-o', '--output', type=Path, help='write the text table to this file')
+    contact.add_argument(
+        '--table-file',
+        dest='output',
+        type=Path,
+        metavar='FILE',
+        help='write the text table to FILE',
+    )
     contact.add_argument('--plot', type=Path, metavar='FILE.png', help='plot Δr and angles')
     contact.set_defaults(func=_contact)
 

@@ -449,10 +449,18 @@ def _count(text: str) -> int:
 
 def _common_rim(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
-        '--radius', type=float, default=0.4325, help='rim radius R [m] (seed: 0.4325)'
+        '--radius-m',
+        dest='radius',
+        type=float,
+        default=0.4325,
+        help='rim radius R [m] (seed: 0.4325)',
     )
     parser.add_argument(
-        '--normal-force', type=float, default=0.0, help='residual normal force N0 [N], tension > 0'
+        '--normal-force-n',
+        dest='normal_force',
+        type=float,
+        default=0.0,
+        help='residual normal force N0 [N], tension > 0',
     )
     parser.add_argument('--json', action='store_true', help='print a JSON object instead of text')
     parser.add_argument('--plot', metavar='FILE.png', help='write the seed figures to this PNG')
@@ -466,29 +474,52 @@ def add_parsers(subparsers: 'argparse._SubParsersAction[argparse.ArgumentParser]
     p = sub.add_parser('deflection', help='rim deflection, curved vs straight beam (Figs. 2–4)')
     _common_rim(p)
     p.add_argument(
-        '--foundation',
+        '--foundation-n-per-m2',
+        dest='foundation',
         type=float,
         nargs='+',
         default=list(SEED_FOUNDATION_N_PER_M2),
         help='Winkler stiffness c [N/m²] (seed: 2.26e8 2.26e7 2.26e6)',
     )
-    p.add_argument('--force', type=float, default=SEED_CONTACT_FORCE_N, help='contact force F [N]')
+    p.add_argument(
+        '--force-n',
+        dest='force',
+        type=float,
+        default=SEED_CONTACT_FORCE_N,
+        help='contact force F [N]',
+    )
     p.add_argument('--points', type=_count, default=721, help='angles over [−π, π]')
     p.set_defaults(func=_deflection)
 
     p = sub.add_parser('dispersion', help='phase and group velocity, eq. 3.4 (Figs. 5–7)')
     _common_rim(p)
     p.add_argument(
-        '--foundation', type=float, default=SEED_FOUNDATION_N_PER_M2[0], help='c [N/m²]'
+        '--foundation-n-per-m2',
+        dest='foundation',
+        type=float,
+        default=SEED_FOUNDATION_N_PER_M2[0],
+        help='c [N/m²]',
     )
-    p.add_argument('--k-min', type=float, default=0.5, help='smallest wavenumber [1/m]')
-    p.add_argument('--k-max', type=float, default=20.0, help='largest wavenumber [1/m]')
+    p.add_argument(
+        '--k-min-per-m', dest='k_min', type=float, default=0.5, help='smallest wavenumber [1/m]'
+    )
+    p.add_argument(
+        '--k-max-per-m', dest='k_max', type=float, default=20.0, help='largest wavenumber [1/m]'
+    )
     p.add_argument('--points', type=_count, default=200, help='number of wavenumbers')
     p.set_defaults(func=_dispersion)
 
     p = sub.add_parser('moving-load', help='moving oscillating load, eq. 3.6 (Figs. 8–11)')
-    p.add_argument('--speed', type=float, default=0.5, help='dimensionless speed V')
-    p.add_argument('--frequency', type=float, default=0.5, help='dimensionless frequency Ω')
+    p.add_argument(
+        '--speed-ratio', dest='speed', type=float, default=0.5, help='dimensionless speed V'
+    )
+    p.add_argument(
+        '--frequency-ratio',
+        dest='frequency',
+        type=float,
+        default=0.5,
+        help='dimensionless frequency Ω',
+    )
     p.add_argument('--inverse-radius', type=float, default=0.0, help='curvature 1/R_B')
     p.add_argument('--normal-force-b', type=float, default=0.0, help='residual force N_B')
     p.add_argument('--damping', type=float, default=0.0, help='damping μ')
@@ -497,16 +528,46 @@ def add_parsers(subparsers: 'argparse._SubParsersAction[argparse.ArgumentParser]
     p.set_defaults(func=_moving_load)
 
     p = sub.add_parser('corrugation', help='wheel on sinusoidal corrugation (Fig. 15)')
-    p.add_argument('--wavelength', type=float, default=0.05, help='corrugation wavelength [m]')
-    p.add_argument('--amplitude', type=float, default=50e-6, help='corrugation amplitude [m]')
     p.add_argument(
-        '--wheel-radius', type=float, default=DEFAULT_WHEEL_RADIUS_M, help='wheel radius [m]'
+        '--wavelength-m',
+        dest='wavelength',
+        type=float,
+        default=0.05,
+        help='corrugation wavelength [m]',
     )
-    p.add_argument('--speed', type=float, default=30.0, help='vehicle speed [m/s]')
-    p.add_argument('--mass', type=float, default=900.0, help='unsprung mass per wheel [kg]')
-    p.add_argument('--stiffness', type=float, default=1.4e9, help='contact stiffness [N/m]')
     p.add_argument(
-        '--static-load', type=float, default=SEED_CONTACT_FORCE_N, help='static wheel load [N]'
+        '--amplitude-m',
+        dest='amplitude',
+        type=float,
+        default=50e-6,
+        help='corrugation amplitude [m]',
+    )
+    p.add_argument(
+        '--wheel-radius-m',
+        dest='wheel_radius',
+        type=float,
+        default=DEFAULT_WHEEL_RADIUS_M,
+        help='wheel radius [m]',
+    )
+    p.add_argument(
+        '--speed-m-s', dest='speed', type=float, default=30.0, help='vehicle speed [m/s]'
+    )
+    p.add_argument(
+        '--mass-kg', dest='mass', type=float, default=900.0, help='unsprung mass per wheel [kg]'
+    )
+    p.add_argument(
+        '--stiffness-n-per-m',
+        dest='stiffness',
+        type=float,
+        default=1.4e9,
+        help='contact stiffness [N/m]',
+    )
+    p.add_argument(
+        '--static-load-n',
+        dest='static_load',
+        type=float,
+        default=SEED_CONTACT_FORCE_N,
+        help='static wheel load [N]',
     )
     p.add_argument('--json', action='store_true', help='print a JSON object instead of text')
     p.add_argument('--plot', metavar='FILE.png', help='write Fig. 15 to this PNG')

@@ -70,7 +70,7 @@ def _check_answer(code: int, stderr: str) -> None:
         assert stderr == ''
     else:
         assert code == 2
-        assert stderr.startswith('vmv: error: '), stderr
+        assert stderr.startswith('vmv bag: error: '), stderr
         assert stderr.count('\n') == 1, stderr
 
 

@@ -246,7 +246,7 @@ def test_replay_waits_for_the_subscribers_asked_for_and_plays_the_topics_asked_f
         '--wait-for-subscribers',
         '1',
         '--loop',
-        '--start-offset',
+        '--start-offset-s',
         f'{offset_s!r}',
     )
     try:

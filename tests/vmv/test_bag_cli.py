@@ -43,7 +43,7 @@ def test_repair_then_info(bag: Path, capsys: pytest.CaptureFixture[str]) -> None
     assert main(['bag', 'info', str(bag)]) == 2
     err = capsys.readouterr().err
     assert err.count('\n') == 1
-    assert err.startswith(f'vmv: error: {mcap} has no summary and footer')
+    assert err.startswith(f'vmv bag: error: {mcap} has no summary and footer')
     assert f'`vmv bag repair {bag}`' in err
     assert main(['bag', 'repair', str(bag)]) == 0
     out = capsys.readouterr().out
@@ -64,6 +64,6 @@ def test_bad_input_is_one_line_and_exit_status_2(
     assert main(['bag', command, str(tmp_path)]) == 2
     err = capsys.readouterr().err
     assert err.count('\n') == 1
-    assert err.startswith(f'vmv: error: {tmp_path / "x.mcap"} is not an MCAP file')
+    assert err.startswith(f'vmv bag: error: {tmp_path / "x.mcap"} is not an MCAP file')
     assert main(['bag', command, str(tmp_path / 'missing')]) == 2
     assert 'missing does not exist' in capsys.readouterr().err

@@ -66,7 +66,9 @@ def test_conicity_from_a_dr_table_reproduces_en15302_e1(
 
 def test_text_output_and_table_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     target = tmp_path / 'table.txt'
-    assert run(['contact', '--y-max-mm', '3', '--step-mm', '0.5', '-o', str(target)]) == 0
+    assert (
+        run(['contact', '--y-max-mm', '3', '--step-mm', '0.5', '--table-file', str(target)]) == 0
+    )
     lines = [line for line in target.read_text().splitlines() if not line.startswith('#')]
     assert len(lines) == 13
     assert run(['conicity', '--amplitudes-mm', '3']) == 0

@@ -19,7 +19,7 @@ def run(argv: list[str]) -> int:
 
 
 def test_dispersion_json(capsys: pytest.CaptureFixture[str]) -> None:
-    assert run(['rim', 'dispersion', '--json', '--radius', 'inf', '--points', '50']) == 0
+    assert run(['rim', 'dispersion', '--json', '--radius-m', 'inf', '--points', '50']) == 0
     out = json.loads(capsys.readouterr().out)
     assert len(out['wavenumber_1_m']) == len(out['phase_velocity_m_s']) == 50
     assert len(out['group_velocity_m_s']) == 50
@@ -31,12 +31,15 @@ def test_dispersion_json(capsys: pytest.CaptureFixture[str]) -> None:
 
 def test_dispersion_beyond_buckling_is_an_error(capsys: pytest.CaptureFixture[str]) -> None:
     # N0 = −2.6e7 N is 0.95 of 2√(cEI); with the curvature force EI/R² on top the rim buckles
-    assert run(['rim', 'dispersion', '--json', '--normal-force=-2.6e7']) == 2
+    assert run(['rim', 'dispersion', '--json', '--normal-force-n=-2.6e7']) == 2
     assert 'buckling' in capsys.readouterr().err
 
 
 def test_deflection_json(capsys: pytest.CaptureFixture[str]) -> None:
-    assert run(['rim', 'deflection', '--json', '--points', '1001', '--foundation', '2.26e7']) == 0
+    assert (
+        run(['rim', 'deflection', '--json', '--points', '1001', '--foundation-n-per-m2', '2.26e7'])
+        == 0
+    )
     out = json.loads(capsys.readouterr().out)
     (case,) = out['cases']
     phi = out['angle_rad']
@@ -50,19 +53,23 @@ def test_deflection_json(capsys: pytest.CaptureFixture[str]) -> None:
 
 
 def test_moving_load_json(capsys: pytest.CaptureFixture[str]) -> None:
-    assert run(['rim', 'moving-load', '--json', '--speed', '1.5', '--frequency', '0']) == 0
+    assert (
+        run(['rim', 'moving-load', '--json', '--speed-ratio', '1.5', '--frequency-ratio', '0'])
+        == 0
+    )
     out = json.loads(capsys.readouterr().out)
     assert out['region'] == 3
     assert len(out['propagating_wavenumbers']) == 4
     assert out['critical_speed'] == pytest.approx(1.0)
     assert (
-        run(['rim', 'moving-load', '--json', '--normal-force-b', '-0.36', '--speed', '0.7']) == 0
+        run(['rim', 'moving-load', '--json', '--normal-force-b', '-0.36', '--speed-ratio', '0.7'])
+        == 0
     )
     assert json.loads(capsys.readouterr().out)['critical_speed'] == pytest.approx(0.8)
 
 
 def test_corrugation_json(capsys: pytest.CaptureFixture[str]) -> None:
-    assert run(['rim', 'corrugation', '--json', '--speed', '20']) == 0
+    assert run(['rim', 'corrugation', '--json', '--speed-m-s', '20']) == 0
     out = json.loads(capsys.readouterr().out)
     k = 2 * math.pi / 0.05
     rho = 1 / (50e-6 * k**2)
@@ -72,9 +79,9 @@ def test_corrugation_json(capsys: pytest.CaptureFixture[str]) -> None:
 
 
 def test_errors(capsys: pytest.CaptureFixture[str]) -> None:
-    assert run(['rim', 'dispersion', '--k-min', '0']) == 2
+    assert run(['rim', 'dispersion', '--k-min-per-m', '0']) == 2
     assert 'wavenumber_1_m must be finite and > 0' in capsys.readouterr().err
-    assert run(['rim', 'corrugation', '--amplitude', '-1']) == 2
+    assert run(['rim', 'corrugation', '--amplitude-m', '-1']) == 2
     assert 'amplitude_m must be > 0' in capsys.readouterr().err
     with pytest.raises(SystemExit):
         run(['rim', 'deflection', '--points', '2'])
