@@ -55,6 +55,7 @@ from sim_core.contact_table import RsgeoTable
 from sim_core.creep import kalker_coefficients
 from sim_core.errors import ParameterError
 from sim_core.hertz import contact_modulus, curvature_sums, hertz_contact
+from sim_core.run import nadal_limit
 from sim_core.track import RailGeometry, SinusoidalTrack
 from sim_core.validate import non_negative, positive
 
@@ -304,9 +305,8 @@ class HalfCarContact:
         return self.u0_m, self._u_max_m
 
     def nadal_limit(self, friction_coefficient: float) -> float:
-        """Nadal's Y/Q limit (tan δ - μ)/(1 + μ tan δ) at the steepest flange angle."""
-        t = math.tan(self.flange_angle_rad)
-        return (t - friction_coefficient) / (1.0 + friction_coefficient * t)
+        """Nadal's Y/Q limit at the table's steepest flange angle (:func:`sim_core.run.nadal_limit`)."""
+        return nadal_limit(self.flange_angle_rad, friction_coefficient)
 
     def row(self, side: str, u_m: float) -> Array:
         """Linearly interpolated row of ``side`` at ``u_m`` (clamped to the table)."""
@@ -668,6 +668,14 @@ class HalfCarModel:
         return cls(
             params=params, contact=contact, mass=mass, stiffness=K, damping=C, static_load=Q0
         )
+
+    @property
+    def nadal_limit(self) -> float:
+        """The Y/Q the compiled run stops at: ``params.nadal_limit``, or Nadal's at the table's
+        steepest flange angle."""
+        if self.params.nadal_limit is not None:
+            return self.params.nadal_limit
+        return self.contact.nadal_limit(self.params.friction_coefficient)
 
     @property
     def wheelset_offsets_m(self) -> tuple[float, float]:

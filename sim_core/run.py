@@ -19,7 +19,26 @@ from sim_core.track import RailGeometry, TrackModel
 from sim_core.validate import finite, positive
 from sim_core.vertical_wheelset import VerticalWheelset
 
-__all__ = ['RunParams', 'RunRecord', 'VehicleHealth', 'simulate_run']
+__all__ = [
+    'STANDARD_FLANGE_ANGLE_RAD',
+    'RunParams',
+    'RunRecord',
+    'VehicleHealth',
+    'nadal_limit',
+    'simulate_run',
+]
+
+#: Steepest flange angle of a standard wheel (S1002 on 60E1, about 70°): the conical linear
+#: wheelset has no flange of its own, so its Nadal limit is taken at this one.
+STANDARD_FLANGE_ANGLE_RAD = math.radians(70.0)
+
+
+def nadal_limit(flange_angle_rad: float, friction_coefficient: float) -> float:
+    """Nadal's derailment quotient Y/Q = (tan δ - μ)/(1 + μ tan δ) at the flange angle δ: above it
+    the flange climbs the rail. The one definition the simulators stop at and the diagnostics
+    flag."""
+    t = math.tan(flange_angle_rad)
+    return (t - friction_coefficient) / (1.0 + friction_coefficient * t)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -74,13 +93,16 @@ class RunParams:
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class VehicleHealth:
-    """Safety and regime indicators of a run, each an array over samples of shape (n,)."""
+    """Safety and regime indicators of a run, each an array over samples of shape (n,), and the
+    vehicle's own limits: its linear critical speed and the Nadal quotient at which its flange
+    climbs (:func:`nadal_limit`; the nonlinear vehicles stop there)."""
 
     flange_gap_m: NDArray[np.float64]
     derailment_quotient: NDArray[np.float64]
     creep_utilisation: NDArray[np.float64]
     contact_force_ratio: NDArray[np.float64]
     critical_speed_m_s: float
+    nadal_limit: float
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -157,6 +179,7 @@ def simulate_run(
         creep_utilisation=np.hypot(fx, fy) / (vehicle.friction_coefficient * vehicle.wheel_load_n),
         contact_force_ratio=vertical.contact_force_ratio(vertical_states, rails.level_m),
         critical_speed_m_s=vehicle.critical_speed_m_s(),
+        nadal_limit=nadal_limit(STANDARD_FLANGE_ANGLE_RAD, vehicle.friction_coefficient),
     )
     return RunRecord(
         params=run,

@@ -99,7 +99,7 @@ def health_statuses(record: RunRecord, first: int, last: int) -> list[Status]:
     health = record.health
     window = slice(first, last)
     gap = float(health.flange_gap_m[window].min())
-    yq = float(health.derailment_quotient[window].max())
+    yq, limit = float(health.derailment_quotient[window].max()), health.nadal_limit
     creep = float(health.creep_utilisation[window].max())
     unloading = float(health.contact_force_ratio[window].min())
     speed, critical = record.params.speed_m_s, health.critical_speed_m_s
@@ -112,8 +112,8 @@ def health_statuses(record: RunRecord, first: int, last: int) -> list[Status]:
         ),
         Status(
             name='vmv/simulator/vehicle/state/derailment_quotient',
-            level=StatusLevel.ERROR if yq > 0.8 else StatusLevel.OK,
-            message=f'max Y/Q {yq:.3f} (limit 0.8)',
+            level=StatusLevel.ERROR if yq > limit else StatusLevel.OK,
+            message=f"max Y/Q {yq:.3f} (the vehicle's Nadal limit {limit:.3f})",
             values={'max_y_over_q': f'{yq:.6g}'},
         ),
         Status(

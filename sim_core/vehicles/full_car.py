@@ -121,6 +121,7 @@ class FullCarVehicle:
         health = wheelset_health(
             run, rails, states, result.loads[:n, wheelset - 1],
             self.params.friction_coefficient, self.critical_speeds().linear_m_s,
+            self.model.contact.nadal_limit(self.params.friction_coefficient),
         )  # fmt: skip
         return measured_record(run, sensor, states, vertical_states, rails, health, stopped)
 

@@ -170,7 +170,7 @@ class HalfCarVehicle:
         assert result.loads is not None  # the compiled run evaluates them at every row
         health = wheelset_health(
             run, rails, states, result.loads[:n, 0], self.params.friction_coefficient,
-            self.critical_speeds().linear_m_s,
+            self.critical_speeds().linear_m_s, self.model.nadal_limit,
         )  # fmt: skip
         return measured_record(run, sensor, states, vertical_states, rails, health, stopped)
 

@@ -64,6 +64,7 @@ class NonlinearWheelsetVehicle:
             creep_utilisation=np.max(np.abs(y_force) / np.maximum(mu * normal, 1.0), axis=1),
             contact_force_ratio=q_force.sum(axis=1) / model.params.axle_load_n,
             critical_speed_m_s=self.critical_speeds().linear_m_s,
+            nadal_limit=model.nadal_limit,
         )
         return measured_record(run, sensor, states, vertical_states, rails, health, stopped)
 

@@ -164,9 +164,11 @@ def wheelset_health(
     loads: NDArray[np.float64],
     friction_coefficient: float,
     critical_speed_m_s: float,
+    nadal_limit: float,
 ) -> VehicleHealth:
     """Health of the measured wheelset from its states (n, 4) and wheel loads (n, wheel,
-    [Y, Q, N]): flange gap, Nadal quotient, creep utilisation, wheel-load ratio."""
+    [Y, Q, N]): flange gap, Nadal quotient, creep utilisation, wheel-load ratio; the vehicle's
+    critical speed and Nadal limit."""
     y_force, q_force, n_force = loads[..., 0], loads[..., 1], loads[..., 2]
     return VehicleHealth(
         flange_gap_m=run.flange_clearance_m
@@ -178,4 +180,5 @@ def wheelset_health(
         ),
         contact_force_ratio=q_force.sum(axis=1) / q_force[0].sum(),
         critical_speed_m_s=critical_speed_m_s,
+        nadal_limit=nadal_limit,
     )

@@ -67,6 +67,7 @@ class RigidFollower:
             creep_utilisation=0.0 * ones,
             contact_force_ratio=ones,
             critical_speed_m_s=math.inf,
+            nadal_limit=1.0,
         )
         return RunRecord(
             params=run,
