@@ -34,6 +34,7 @@ from vmv.errors import ScenarioError
 from vmv.estimators import estimator_names, streaming_names
 from vmv.kinematic_section import KinematicSection
 from vmv.params_yaml import load_params_yaml
+from vmv.scenario_keys import DESCRIPTIONS
 
 __all__ = [
     'SCHEMA',
@@ -193,45 +194,6 @@ _SECTIONS: dict[str, type] = {
     'kinematic': KinematicSection,
 }
 
-_DESCRIPTIONS = {
-    'scenario': 'name of the run; the run folder is <comparator.output_dir>/<scenario>',
-    'track_model': 'sinusoidal (section track) | random (section random_track: spectra of '
-    'REFERENCE.md §7)',
-    'half_car_contact_table': 'RSGEO contact table file for the half car and the full car '
-    '(empty: S1002 on 60E1 '
-    'at 1:40 from the project profiles)',
-    'estimator.method': 'live estimator: raw | kinematic | kalman (wiener and kalman_rts are '
-    'computed offline in every report)',
-    'estimator.model_stiffness_error': "relative error of the estimators' primary suspension "
-    'stiffnesses against the simulated vehicle (0.1: 10 % stiffer)',
-    'estimator.model_friction_error': "relative error of the estimators' friction coefficient",
-    'estimator.model_mass_error': "relative error of the estimators' wheelset mass",
-    'estimator.model_contact_table': "the estimators' own RSGEO contact table for the half car "
-    "(empty: the simulator's; relative to the scenario file), e.g. a new profile against a worn one",
-    'run.speed_m_s': 'constant forward speed [m/s]',
-    'run.distance_m': 'length of the run along the track [m]',
-    'run.spacing_m': 'distance between samples [m]',
-    'run.flange_clearance_m': 'lateral play before flange contact, centred wheelset [m]',
-    'run.initial_lateral_m': 'lateral displacement of every body of a nonlinear vehicle at the '
-    'start [m]: breaks the mirror symmetry a perfect vehicle keeps on a symmetric gauge variation',
-    'pipeline.real_time_factor': 'simulated seconds per wall-clock second (0: unpaced)',
-    'pipeline.min_subscribers': 'subscribers every simulator topic needs before the run starts',
-    'pipeline.estimators': 'estimator nodes the simulator waits for (they add to the '
-    'subscribers of vehicle/measurement and vehicle/odometry)',
-    'pipeline.subscriber_timeout_s': 'how long the simulator waits for its subscribers [s]',
-    'comparator.output_dir': 'folder that receives the run folder <scenario>/',
-    'comparator.idle_timeout_s': 'wall time without messages after which the comparator '
-    'finalises the run with whatever is missing counted as dropped [s]',
-    'stability.scan_first_m_s': 'vmv stability: first speed of the eigenvalue scan [m/s]',
-    'stability.scan_last_m_s': 'vmv stability: last speed of the eigenvalue scan [m/s]',
-    'stability.scan_count': 'vmv stability: speeds in the eigenvalue scan',
-    'stability.ramp_m_s2': 'vmv stability: acceleration of the ramp down the hunting branch '
-    '(< 0) [m/s²]',
-    'comparator.transient_s': 'simulated time left out of the evaluation (transient) [s]; the '
-    'evaluation also starts after the track run-in',
-}
-
-
 #: Ranges declared to ROS for numeric parameters (inclusive; the parameter objects check the
 #: physics, e.g. strictly positive, on top of these).
 _RANGES: dict[str, tuple[float, float]] = {
@@ -278,9 +240,9 @@ class ParameterSpec:
 
 def _schema() -> dict[str, ParameterSpec]:
     specs = {
-        'scenario': ParameterSpec('scenario', str, 'demo', _DESCRIPTIONS['scenario']),
+        'scenario': ParameterSpec('scenario', str, 'demo', DESCRIPTIONS['scenario']),
         'track_model': ParameterSpec(
-            'track_model', str, 'sinusoidal', _DESCRIPTIONS['track_model']
+            'track_model', str, 'sinusoidal', DESCRIPTIONS['track_model']
         ),
         'vehicle_model': ParameterSpec(
             'vehicle_model',
@@ -289,7 +251,7 @@ def _schema() -> dict[str, ParameterSpec]:
             ' | '.join(f'{n} ({vehicle_kind(n).description})' for n in vehicle_names()),
         ),
         'half_car_contact_table': ParameterSpec(
-            'half_car_contact_table', str, '', _DESCRIPTIONS['half_car_contact_table']
+            'half_car_contact_table', str, '', DESCRIPTIONS['half_car_contact_table']
         ),
     }
     for section, cls in _SECTIONS.items():
@@ -297,13 +259,11 @@ def _schema() -> dict[str, ParameterSpec]:
             if not f.init or f.default is None:  # optional values stay at their default
                 continue
             name = f'{section}.{f.name}'
+            if name not in DESCRIPTIONS:
+                raise KeyError(f'scenario key {name} has no description in vmv/scenario_keys.py')
             default = f.default
             specs[name] = ParameterSpec(
-                name,
-                type(default),
-                default,
-                _DESCRIPTIONS.get(name, f'{section} {f.name}'),
-                _RANGES.get(name),
+                name, type(default), default, DESCRIPTIONS[name], _RANGES.get(name)
             )
     return specs
 
