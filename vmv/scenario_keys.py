@@ -27,7 +27,7 @@ _BOGIE = {
     'lateral springs act at axle height) [m]',
     'car_cog_height_m': 'height of the car body CoG above the bogie frame CoG [m]',
     'secondary_height_m': 'height of the secondary lateral springs and dampers above the frame '
-    "CoG (DYTSI's s2; -1 to 3) [m]",
+    "CoG (DYTSI's s2) [m]",
     'primary_lateral_stiffness_n_per_m': 'lateral stiffness of the primary suspension per axle '
     'box (2 per wheelset), wheelset centre to frame at axle height [N/m]',
     'primary_longitudinal_stiffness_n_per_m': 'longitudinal stiffness of the primary suspension '
