@@ -116,6 +116,8 @@ def declare_scenario(node: Node, mutable: frozenset[str] = frozenset()) -> Scena
         if spec.kind is float and type(given) is int:
             # ROS reads `240` as an integer; vmv's scenario files take it as 240.0, so do the nodes
             node._parameter_overrides[name] = Parameter(name, value=float(given))
+        if spec.kind is tuple and isinstance(given, list) and all(type(v) is int for v in given):
+            node._parameter_overrides[name] = Parameter(name, value=[float(v) for v in given])
         try:
             parameter = node.declare_parameter(name, spec.default, descriptor)
         except InvalidParameterTypeException as error:

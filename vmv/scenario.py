@@ -33,7 +33,7 @@ from sim_core.vehicles import VehicleModel, vehicle_kind, vehicle_names
 from vmv.errors import ScenarioError
 from vmv.estimators import estimator_names, streaming_names
 from vmv.kinematic_section import KinematicSection
-from vmv.params_yaml import load_params_yaml
+from vmv.params_yaml import load_params_yaml, ros_scalar
 from vmv.scenario_keys import DESCRIPTIONS
 
 __all__ = [
@@ -514,4 +514,18 @@ def scenario_to_yaml(scenario: Scenario) -> str:
         for parent in parents:
             node = node.setdefault(parent, {})
         node[leaf] = list(value) if isinstance(value, tuple) else value
-    return yaml.safe_dump({'/**': {'ros__parameters': tree}}, sort_keys=False)
+    return yaml.dump({'/**': {'ros__parameters': tree}}, Dumper=_ParamsDumper, sort_keys=False)
+
+
+class _ParamsDumper(yaml.SafeDumper):
+    """Quotes every string ROS's parser would read as another type (``60e1`` is a double to it,
+    a string to YAML), so a written scenario reads back as it was."""
+
+
+def _represent_str(dumper: yaml.SafeDumper, value: str) -> yaml.ScalarNode:
+    if ros_scalar(value) != value:
+        return dumper.represent_scalar('tag:yaml.org,2002:str', value, style="'")
+    return dumper.represent_str(value)
+
+
+_ParamsDumper.add_representer(str, _represent_str)

@@ -23,6 +23,8 @@ def _text(value: Any) -> str:
         return 'true' if value else 'false'
     if isinstance(value, str):
         return json.dumps(value)  # a double-quoted YAML string
+    if isinstance(value, tuple):
+        return json.dumps(list(value))  # a flow sequence, as ROS writes a double array
     return repr(value)
 
 
@@ -74,6 +76,10 @@ def _wrong_type(kind: type) -> st.SearchStrategy[str]:
         text.map(json.dumps),  # a quoted string
         st.sampled_from(['[1, 2]', '{a: 1}', '[]', '"1.0"', "'2'"]),
     )
+    if kind is tuple:  # a list of doubles: integers in it are doubles, as for a scalar
+        return st.one_of(
+            text.map(json.dumps), st.sampled_from(['{a: 1}', '[]', '["a"]', '[true]', '1.5'])
+        )
     if kind is str:
         return st.one_of(
             common.filter(lambda s: s[0] in '[{'), st.sampled_from(['42', '1.5', 'true'])
