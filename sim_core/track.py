@@ -87,6 +87,15 @@ class SinusoidalTrack:
                 f'level {self.level_amplitude_m!r}'
             )
 
+    def forcing(self) -> tuple[str, float, float] | None:
+        """Seed 002's forcing of this track: ('alignment' | 'gauge', wavelength [m], amplitude
+        [m]), the alignment if it has one; None for a track without either."""
+        if self.alignment_amplitude_m > 0:
+            return 'alignment', self.alignment_wavelength_m, self.alignment_amplitude_m
+        if self.gauge_amplitude_m > 0:
+            return 'gauge', self.gauge_wavelength_m, self.gauge_amplitude_m
+        return None
+
     def window(self, s_m: ArrayLike) -> NDArray[np.float64]:
         """Run-in window w(s) in [0, 1], shape of ``s_m``."""
         s = np.asarray(s_m, dtype=np.float64)

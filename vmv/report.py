@@ -55,6 +55,7 @@ from vmv.scenario import Scenario
 __all__ = [
     'build_report',
     'count_losses',
+    'forced_response',
     'grid_values',
     'loss_summary',
     'report_markdown',
@@ -184,7 +185,7 @@ def _padded(result: BatchEstimate, first: int) -> BatchEstimate:
     return replace(result, **{f.name: pad(getattr(result, f.name)) for f in fields(result)})
 
 
-def _response(
+def forced_response(
     forcing: tuple[str, float, float] | None,
     wheelset: NDArray[np.float64],
     alignment: NDArray[np.float64],
@@ -238,14 +239,7 @@ _MAX_PERIODS = 12
 
 
 def _forcing(scenario: Scenario) -> tuple[str, float, float] | None:
-    if scenario.track_model != 'sinusoidal':
-        return None
-    track = scenario.track
-    if track.alignment_amplitude_m > 0:
-        return 'alignment', track.alignment_wavelength_m, track.alignment_amplitude_m
-    if track.gauge_amplitude_m > 0:
-        return 'gauge', track.gauge_wavelength_m, track.gauge_amplitude_m
-    return None
+    return scenario.track.forcing() if scenario.track_model == 'sinusoidal' else None
 
 
 def _bands(
@@ -426,7 +420,7 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
         estimators[method]['alignment']['windows'] = entries
     for entry in estimators.values():
         entry['alignment'].setdefault('windows', [])
-    response = _response(
+    response = forced_response(
         forcing,
         grid_values(bag, STATE.name, 'wheelset_1/lateral', grid)[steady],
         alignment,

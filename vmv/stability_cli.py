@@ -27,10 +27,9 @@ from typing import Any
 import numpy as np
 
 from sim_core.errors import ParameterError, SimulationError
-from sim_core.response import classify_response
 from sim_core.stability import analyse_stability
-from sim_core.track import SinusoidalTrack
 from vmv.errors import ScenarioError
+from vmv.report import forced_response
 from vmv.scenario import Scenario, load_scenario, scenario_from_flat
 from vmv.shipped import case_argument, key_value
 
@@ -142,9 +141,14 @@ def _half_car(args: argparse.Namespace) -> int:
     except (ScenarioError, ParameterError, SimulationError) as error:
         return _fail('half-car', error)
     tail = run.states[run.states.shape[0] // 2 :]
-    speed = scenario.run.speed_m_s
+    speed, spacing = scenario.run.speed_m_s, scenario.run.spacing_m
     transient_m = (
         0.5 * float(run.s_m[-1]) if args.transient_s is None else args.transient_s * speed
+    )
+    first = min(round(transient_m / spacing), max(run.s_m.size - 1, 0))
+    rails = track.sample(run.s_m[first:])
+    response = forced_response(
+        track.forcing(), run.states[first:, 0], rails.alignment_m, rails.left_m, spacing
     )
     report = {
         'scenario': scenario.name,
@@ -159,7 +163,7 @@ def _half_car(args: argparse.Namespace) -> int:
         'leading_lateral_amplitude_m': float(0.5 * np.ptp(tail[:, 0])) if tail.size else None,
         'leading_lateral_mean_m': float(np.mean(tail[:, 0])) if tail.size else None,
         'leading_yaw_amplitude_rad': float(0.5 * np.ptp(tail[:, 3])) if tail.size else None,
-        'response': _response(run, track, scenario.run.spacing_m, transient_m),
+        'response': response,
     }
     if args.json:
         print(json.dumps(report))
@@ -169,47 +173,13 @@ def _half_car(args: argparse.Namespace) -> int:
             f'  second half: lateral amplitude {report["leading_lateral_amplitude_m"]:.3e} m, '
             f'mean {report["leading_lateral_mean_m"]:.3e} m'
         )
-        response = report['response']
-        if response is not None:
+        if response['kind'] is not None:
             print(
                 f'  response after {transient_m:g} m: {response["period_ratio"] or response["kind"]}'
                 f', gain {response["gain"]:.3f}, phase {math.degrees(response["phase_rad"]):.1f}'
                 f' deg, offset {response["offset_m"]:.3e} m'
             )
     return 0 if run.completed else 1
-
-
-def _response(
-    run: Any, track: SinusoidalTrack, spacing_m: float, transient_m: float
-) -> dict[str, Any] | None:
-    """Seed 002's classification of the leading wheelset's motion after the transient, relative
-    to the centreline (alignment forcing) or the left rail (gauge forcing); None if unforced."""
-    if track.alignment_amplitude_m > 0:
-        wavelength = track.alignment_wavelength_m
-    elif track.gauge_amplitude_m > 0:
-        wavelength = track.gauge_wavelength_m
-    else:
-        return None
-    rails = track.sample(run.s_m)
-    forcing = rails.alignment_m if track.alignment_amplitude_m > 0 else rails.left_m
-    cycles = math.floor((float(run.s_m[-1]) - transient_m) / wavelength)
-    if cycles < 2:
-        return None
-    result = classify_response(
-        run.states[:, 0], forcing, spacing_m=spacing_m, forcing_wavelength_m=wavelength,
-        rng=np.random.default_rng(0), reference=rails.alignment_m, transient_m=transient_m,
-        max_periods=min(12, cycles // 2),
-    )  # fmt: skip
-    return {
-        'kind': result.kind,
-        'period_ratio': result.period_ratio,
-        'gain': result.gain,
-        'phase_rad': result.phase_rad,
-        'amplitude_m': result.amplitude_m,
-        'offset_m': result.offset_m,
-        'chaos_k': None if math.isnan(result.chaos_k) else result.chaos_k,
-        'cycles': result.cycles,
-    }
 
 
 def add_parsers(subparsers: 'argparse._SubParsersAction[argparse.ArgumentParser]') -> None:
