@@ -39,10 +39,12 @@ True & Christiansen (seed 002); REFERENCE.md §4; PEERS.md.
 
 import math
 from dataclasses import dataclass, fields
+from typing import ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
 
+from sim_core.bogie_params import BogieParams
 from sim_core.errors import ParameterError, SimulationError
 from sim_core.half_car import (
     CREEP_LAWS,
@@ -55,7 +57,7 @@ from sim_core.half_car import (
     wheel_forces,
 )
 from sim_core.track import SinusoidalTrack
-from sim_core.validate import non_negative, positive
+from sim_core.validate import positive
 
 __all__ = [
     'DOF_NAMES',
@@ -102,7 +104,7 @@ _CAR0 = _FRAME0 + 10  # index of car/lateral
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
-class FullCarParams:
+class FullCarParams(BogieParams):
     """Parameters of the full car, SI units; defaults: DYTSI's Cooperrider case (REFERENCE.md §4).
 
     Bogie and contact parameters mean what they mean in
@@ -122,69 +124,32 @@ class FullCarParams:
     run sits on (vmv/full_car_run.py).
     """
 
-    wheelset_mass_kg: float = 1022.0
-    wheelset_roll_inertia_kg_m2: float = 678.0
-    wheelset_spin_inertia_kg_m2: float = 80.0
-    wheelset_yaw_inertia_kg_m2: float = 678.0
-    frame_mass_kg: float = 2918.9
-    frame_roll_inertia_kg_m2: float = 6780.0
     frame_pitch_inertia_kg_m2: float = 6780.0
-    frame_yaw_inertia_kg_m2: float = 6780.0
     car_mass_kg: float = 44388.0
     car_roll_inertia_kg_m2: float = 2.80e5
     car_pitch_inertia_kg_m2: float = 5.0e5
     car_yaw_inertia_kg_m2: float = 5.0e5
-    half_wheelbase_m: float = 1.074
     bogie_semi_spacing_m: float = 7.5
-    frame_cog_height_m: float = 0.0762
-    car_cog_height_m: float = 1.5584
-    secondary_height_m: float = 0.6584
     car_spring_seat_depth_m: float = 0.3096
     frame_secondary_seat_height_m: float = 0.9488
     frame_primary_seat_height_m: float = 0.6488
-    primary_lateral_stiffness_n_per_m: float = 1.823e6
-    primary_longitudinal_stiffness_n_per_m: float = 3.646e6
-    primary_vertical_stiffness_n_per_m: float = 3.646e6
-    primary_vertical_damping_n_s_per_m: float = 0.0
-    primary_semi_spacing_m: float = 0.62
-    secondary_lateral_stiffness_n_per_m: float = 1.823e5
-    secondary_vertical_stiffness_n_per_m: float = 3.333e5
-    secondary_semi_spacing_m: float = 0.68
-    secondary_longitudinal_stiffness_n_per_m: float = 9.0335e5
-    secondary_yaw_semi_spacing_m: float = 1.5
-    secondary_vertical_damping_n_s_per_m: float = 2.0e4
-    secondary_lateral_damping_n_s_per_m: float = 2.92e4
-    secondary_yaw_damping_n_s_per_m: float = 1.66669e5
-    friction_coefficient: float = 0.15
     shear_modulus_pa: float = DYTSI_SHEAR_MODULUS_PA
-    poisson_ratio: float = 0.28
-    gravity_m_s2: float = 9.81
-    creep_law: str = 'shen_hedrick_elkins'
     dytsi_wheelset_moments: bool = False
     measuring_wheelset: int = 1
 
+    _ZERO_ALLOWED: ClassVar[frozenset[str]] = BogieParams._ZERO_ALLOWED | {
+        'secondary_height_m',
+        'car_spring_seat_depth_m',
+        'frame_secondary_seat_height_m',
+        'frame_primary_seat_height_m',
+    }
+    _NOT_NUMBERS: ClassVar[frozenset[str]] = BogieParams._NOT_NUMBERS | {
+        'dytsi_wheelset_moments',
+        'measuring_wheelset',
+    }
+
     def __post_init__(self) -> None:
-        zero_allowed = {
-            'secondary_height_m',
-            'car_spring_seat_depth_m',
-            'frame_secondary_seat_height_m',
-            'frame_primary_seat_height_m',
-            'frame_cog_height_m',
-            'primary_vertical_damping_n_s_per_m',
-            'secondary_vertical_damping_n_s_per_m',
-            'secondary_lateral_damping_n_s_per_m',
-            'secondary_yaw_damping_n_s_per_m',
-        }
-        for spec in fields(self):
-            value = getattr(self, spec.name)
-            if spec.name in ('creep_law', 'dytsi_wheelset_moments', 'measuring_wheelset'):
-                continue
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ParameterError(f'{spec.name} must be a real number, got {value!r}')
-            if spec.name in zero_allowed:
-                non_negative(spec.name, float(value))
-            else:
-                positive(spec.name, float(value))
+        BogieParams.__post_init__(self)
         if self.measuring_wheelset not in range(1, N_WHEELSETS + 1) or isinstance(
             self.measuring_wheelset, bool
         ):
@@ -200,7 +165,6 @@ class FullCarParams:
                 f'bogie_semi_spacing_m must exceed half_wheelbase_m, got '
                 f'{self.bogie_semi_spacing_m!r} <= {self.half_wheelbase_m!r}'
             )
-        self.half_car_params  # noqa: B018 -- validates the contact fields (HalfCarParams)
 
     @property
     def half_car_params(self) -> HalfCarParams:

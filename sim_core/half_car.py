@@ -44,12 +44,13 @@ equations only); Kalker (1990); Shen, Hedrick & Elkins (1983); Polach (1999); RE
 """
 
 import math
-from dataclasses import dataclass, field, fields
-from typing import Any, Protocol
+from dataclasses import dataclass, field
+from typing import ClassVar, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
+from sim_core.bogie_params import CREEP_LAWS, BogieParams
 from sim_core.contact_geometry import ContactGeometry
 from sim_core.contact_table import RsgeoTable
 from sim_core.creep import kalker_coefficients
@@ -57,7 +58,7 @@ from sim_core.errors import ParameterError
 from sim_core.hertz import contact_modulus, curvature_sums, hertz_contact
 from sim_core.run import nadal_limit
 from sim_core.track import RailGeometry, SinusoidalTrack
-from sim_core.validate import non_negative, positive
+from sim_core.validate import positive
 
 __all__ = [
     'CONTACT_COLUMNS',
@@ -140,18 +141,9 @@ CONTACT_COLUMNS = (
     14
 )
 
-#: Creep laws of the half car by name (the integer is the code the compiled kernel uses).
-CREEP_LAWS = {'shen_hedrick_elkins': 0, 'polach': 1}
-
-
-def _field_value(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ParameterError(f'{name} must be a real number, got {value!r}')
-    return float(value)
-
 
 @dataclass(frozen=True, slots=True, kw_only=True)
-class HalfCarParams:
+class HalfCarParams(BogieParams):
     """Parameters of the half car, SI units; defaults: the DYTSI Cooperrider set (REFERENCE.md §4).
 
     Masses and inertias: wheelset 1022 kg (roll and yaw 678, spin 80 kg m²), bogie frame
@@ -170,82 +162,16 @@ class HalfCarParams:
     ``wheel_lift_window_m`` (short unloadings at flange impacts are not a lift).
     """
 
-    wheelset_mass_kg: float = 1022.0
-    wheelset_roll_inertia_kg_m2: float = 678.0
-    wheelset_spin_inertia_kg_m2: float = 80.0
-    wheelset_yaw_inertia_kg_m2: float = 678.0
-    frame_mass_kg: float = 2918.9
-    frame_roll_inertia_kg_m2: float = 6780.0
-    frame_yaw_inertia_kg_m2: float = 6780.0
     car_mass_kg: float = 22194.0
     car_roll_inertia_kg_m2: float = 1.40e5
-    half_wheelbase_m: float = 1.074
-    frame_cog_height_m: float = 0.0762
-    car_cog_height_m: float = 1.5584
-    secondary_height_m: float = 0.6584
-    primary_lateral_stiffness_n_per_m: float = 1.823e6
-    primary_longitudinal_stiffness_n_per_m: float = 3.646e6
-    primary_vertical_stiffness_n_per_m: float = 3.646e6
-    primary_vertical_damping_n_s_per_m: float = 0.0
-    primary_semi_spacing_m: float = 0.62
-    secondary_lateral_stiffness_n_per_m: float = 1.823e5
-    secondary_vertical_stiffness_n_per_m: float = 3.333e5
-    secondary_semi_spacing_m: float = 0.68
-    secondary_longitudinal_stiffness_n_per_m: float = 9.0335e5
-    secondary_yaw_semi_spacing_m: float = 1.5
-    secondary_vertical_damping_n_s_per_m: float = 2.0e4
-    secondary_lateral_damping_n_s_per_m: float = 2.92e4
-    secondary_yaw_damping_n_s_per_m: float = 1.66669e5
-    friction_coefficient: float = 0.15
-    shear_modulus_pa: float = 8.1e10
-    poisson_ratio: float = 0.28
-    gravity_m_s2: float = 9.81
-    creep_law: str = 'shen_hedrick_elkins'
     nadal_window_m: float = 2.0
     nadal_limit: float | None = None
     wheel_lift_window_m: float = 0.1
 
-    def __post_init__(self) -> None:
-        zero_allowed = {
-            'secondary_height_m',
-            'primary_vertical_damping_n_s_per_m',
-            'secondary_vertical_damping_n_s_per_m',
-            'secondary_lateral_damping_n_s_per_m',
-            'secondary_yaw_damping_n_s_per_m',
-            'frame_cog_height_m',
-            'nadal_window_m',
-            'wheel_lift_window_m',
-        }
-        for spec in fields(self):
-            if spec.name == 'creep_law' or (
-                spec.name == 'nadal_limit' and self.nadal_limit is None
-            ):
-                continue
-            value = _field_value(spec.name, getattr(self, spec.name))
-            if spec.name == 'secondary_height_m':
-                if not -1.0 <= value <= 3.0:
-                    raise ParameterError(
-                        f'secondary_height_m must be between -1 and 3 m, got {value!r}'
-                    )
-            elif spec.name in zero_allowed:
-                non_negative(spec.name, value)
-            else:
-                positive(spec.name, value)
-        if not 0.0 <= self.poisson_ratio < 0.5:
-            raise ParameterError(f'poisson_ratio must be in [0, 0.5), got {self.poisson_ratio!r}')
-        if self.friction_coefficient > 1.0:
-            raise ParameterError(
-                f'friction_coefficient must be <= 1, got {self.friction_coefficient!r}'
-            )
-        if self.creep_law not in CREEP_LAWS:
-            raise ParameterError(
-                f'creep_law must be one of {sorted(CREEP_LAWS)}, got {self.creep_law!r}'
-            )
-        for name in ('half_wheelbase_m', 'primary_semi_spacing_m', 'secondary_semi_spacing_m'):
-            if getattr(self, name) > 5.0:
-                raise ParameterError(
-                    f'{name} must be in metres (<= 5), got {getattr(self, name)!r}'
-                )
+    _ZERO_ALLOWED: ClassVar[frozenset[str]] = BogieParams._ZERO_ALLOWED | {
+        'nadal_window_m',
+        'wheel_lift_window_m',
+    }
 
     @property
     def static_wheel_load_n(self) -> float:
