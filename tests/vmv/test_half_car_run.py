@@ -35,10 +35,9 @@ def test_half_car_drives_the_pipeline_and_follows_long_wavelengths(tmp_path: Pat
     assert report['critical_speed_m_s'] > 30.0
 
 
-def test_half_car_refuses_a_vertical_level(tmp_path: Path) -> None:
-    scenario = scenario_from_flat(BASE | {'track.level_amplitude_m': 0.001})
+def test_half_car_refuses_a_vertical_level_before_anything_runs() -> None:
     with pytest.raises(ScenarioError, match=r'vehicle_model half_car \(it has no vertical track'):
-        run_offline(scenario, tmp_path, plots=False)
+        scenario_from_flat(BASE | {'track.level_amplitude_m': 0.001})
 
 
 def test_half_car_parameters_are_validated_by_name() -> None:
