@@ -56,7 +56,7 @@ def test_require_stable() -> None:
 def test_rim_modules_import_no_plotting_and_no_ros() -> None:
     code = (
         'import sys, sim_core.rim, sim_core.rim_statics, sim_core.rim_waves, '
-        'sim_core.rim_moving_load, sim_core.corrugation, vmv.rim_cli; '
+        'sim_core.rim_moving_load, sim_core.corrugation, vmv.cli.rim; '
         "bad = [m for m in sys.modules if m.startswith(('matplotlib', 'rclpy')) "
         "or m.endswith('_msgs')]; print(bad)"
     )

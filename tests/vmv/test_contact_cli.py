@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vmv.contact_cli import add_parsers
+from vmv.cli.contact import add_parsers
 
 DATA = Path(__file__).resolve().parents[1] / 'data'
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from vmv.kinematic_cli import add_parsers
+from vmv.cli.kinematic import add_parsers
 from vmv.scenario import load_scenario
 
 CASE = Path(__file__).resolve().parents[2] / 'config' / 'cases' / 'meijaard2016.yaml'

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from sim_core.rim import RimParameters
-from vmv.rim_cli import add_parsers
+from vmv.cli.rim import add_parsers
 
 
 def run(argv: list[str]) -> int:

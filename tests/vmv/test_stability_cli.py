@@ -6,8 +6,8 @@ from pathlib import Path
 import pytest
 
 from vmv.cli import main
+from vmv.cli.stability import load_vehicle_case
 from vmv.errors import ScenarioError
-from vmv.stability_cli import load_vehicle_case
 
 CASES = Path(__file__).resolve().parents[2] / 'config' / 'cases'
 TABLE = Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat'

@@ -1,29 +1,19 @@
-"""The ``vmv`` command line: demo, run, scenario, and the engineering tools."""
+"""`vmv demo`, `vmv run` and `vmv replay`: a run of the pipeline (DDS or in-process) into a run
+folder, and a recorded bag played again; each prints the run's headline or, with ``--json``, its
+report."""
 
 import argparse
 import json
 import math
 import sys
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from vmv.errors import PipelineError, ScenarioError
-from vmv.scenario import SCHEMA, Scenario, load_scenario, scenario_to_yaml
-from vmv.shipped import case_argument, config_dir, key_value, shipped_cases
+from vmv.errors import PipelineError
+from vmv.scenario import load_scenario
+from vmv.shipped import case_argument, config_dir
 
-__all__ = ['main']
-
-#: Modules that add engineering subcommands through add_parsers(subparsers).
-_TOOLS: tuple[str, ...] = (
-    'vmv.contact_cli',
-    'vmv.rim_cli',
-    'vmv.bag_cli',
-    'vmv.kinematic_cli',
-    'vmv.stability_cli',
-    'vmv.invert_cli',
-    'vmv.analysis_cli',
-)
+__all__ = ['add_parsers', 'print_run']
 
 
 def _headline(folder: Path, report: dict[str, Any]) -> str:
@@ -134,84 +124,8 @@ def _cmd_replay(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_sweep(args: argparse.Namespace) -> int:
-    import time
-
-    from vmv.failure_maps import study_markdown, write_maps
-    from vmv.study import load_study
-    from vmv.sweep import run_study, write_table
-
-    study = load_study(args.study, dict(args.set))
-    out = args.output or Path('runs') / 'studies' / study.name
-    start = time.monotonic()
-    rows = run_study(study, out, workers=args.workers, scheduler=args.scheduler)
-    wall = time.monotonic() - start
-    write_table(rows, out / 'results.csv')
-    maps = write_maps(rows, study.maps, out / 'maps') if study.maps else []
-    (out / 'report.md').write_text(study_markdown(study, rows, maps, wall))
-    failed = sum(r['status'] == 'failed' for r in rows)
-    stopped = sum(r['status'] == 'stopped' for r in rows)
-    if args.json:
-        summary = {'study': study.name, 'tasks': len(rows), 'failed': failed, 'stopped': stopped}
-        paths = {'results': str(out / 'results.csv'), 'report': str(out / 'report.md')}
-        print(json.dumps(summary | {'wall_s': wall} | paths))
-        return 0
-    print(
-        f'{len(rows)} tasks ({failed} failed, {stopped} stopped: the vehicle derailed) in '
-        f'{wall:.1f} s: {out / "results.csv"}, '
-        f'{out / "report.md"}'
-    )
-    return 0
-
-
-def _cmd_scenario(args: argparse.Namespace) -> int:
-    if args.keys:
-        for spec in SCHEMA.values():
-            print(
-                f'{spec.name}  ({spec.kind.__name__}, default {spec.default!r})  {spec.description}'
-            )
-    elif args.check:
-        scenario = load_scenario(args.check)
-        if args.json:
-            print(json.dumps({'file': str(args.check), 'scenario': scenario.name, 'valid': True}))
-        else:
-            print(f'{args.check}: valid scenario {scenario.name!r}')
-    else:
-        print(scenario_to_yaml(Scenario()), end='')
-    return 0
-
-
-def _cmd_cases(args: argparse.Namespace) -> int:
-    listed = shipped_cases()
-    if args.json:
-        print(
-            json.dumps(
-                [
-                    {'name': c.name, 'kind': c.kind, 'summary': c.summary, 'path': str(c.path)}
-                    for c in listed
-                ]
-            )
-        )
-        return 0
-    width = max(len(case.name) for case in listed)
-    for case in listed:
-        print(f'{case.name:{width}s}  {case.kind:8s}  {case.summary}')
-    print(
-        f'({len(listed)} files in {config_dir()}; pass a name wherever a case file is asked for)'
-    )
-    return 0
-
-
-def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog='vmv',
-        description='Virtual measurement vehicle: simulate a railway vehicle over a known track, '
-        'reconstruct the lateral rail geometry from axle measurements, and measure where the '
-        'inversion fails.',
-    )
-    commands = parser.add_subparsers(
-        title='commands', metavar='COMMAND', dest='command', required=True
-    )
+def add_parsers(commands: 'argparse._SubParsersAction[argparse.ArgumentParser]') -> None:
+    """Register ``demo``, ``run`` and ``replay``."""
 
     def run_options(p: argparse.ArgumentParser) -> None:
         p.add_argument('--offline', action='store_true', help='run in-process without DDS')
@@ -233,16 +147,6 @@ def _parser() -> argparse.ArgumentParser:
     )
     run_options(run)
     run.set_defaults(func=_cmd_run)
-    scenario = commands.add_parser(
-        'scenario', help='print the default scenario, its keys, or check a file'
-    )
-    group = scenario.add_mutually_exclusive_group()
-    group.add_argument('--keys', action='store_true', help='list every key with type and default')
-    group.add_argument(
-        '--check', type=case_argument, metavar='FILE', help='validate a scenario file or case'
-    )
-    scenario.add_argument('--json', action='store_true', help='with --check: one JSON object')
-    scenario.set_defaults(func=_cmd_scenario)
     replay = commands.add_parser(
         'replay', help='republish a recorded bag (with --estimate: re-estimate it into a new run)'
     )
@@ -284,59 +188,3 @@ def _parser() -> argparse.ArgumentParser:
         '--json', action='store_true', help='with --estimate: print the report as one JSON object'
     )
     replay.set_defaults(func=_cmd_replay)
-    sweep = commands.add_parser(
-        'sweep', help='run a parameter study on Dask (one offline run per task)'
-    )
-    sweep.add_argument(
-        'study', type=case_argument, help='study file (base scenario and axes) or shipped study'
-    )
-    where = sweep.add_mutually_exclusive_group()
-    where.add_argument('--workers', type=int, default=2, help='local worker processes (127.0.0.1)')
-    where.add_argument('--scheduler', help='address of an existing Dask scheduler')
-    sweep.add_argument(
-        '-o', '--output', type=Path, help='study folder (default runs/studies/<name>)'
-    )
-    sweep.add_argument(
-        '--set',
-        type=key_value,
-        action='append',
-        default=[],
-        metavar='KEY=VALUE',
-        help='scenario key for every task (typed as in a params file; empty: the empty string), '
-        'repeatable',
-    )
-    sweep.add_argument('--json', action='store_true', help='print the summary as one JSON object')
-    sweep.set_defaults(func=_cmd_sweep)
-    cases = commands.add_parser(
-        'cases', help='list the shipped scenarios, cases and studies (each usable by name)'
-    )
-    cases.add_argument('--json', action='store_true', help='print the list as one JSON array')
-    cases.set_defaults(func=_cmd_cases)
-    for module in _TOOLS:
-        _add_tool(commands, module)
-    return parser
-
-
-def _add_tool(commands: Any, module: str) -> None:
-    """Register the subcommands of an engineering tool module (``add_parsers(subparsers)``)."""
-    import importlib
-
-    add_parsers: Callable[[Any], None] = importlib.import_module(module).add_parsers
-    add_parsers(commands)
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Entry point of ``vmv``."""
-    args = _parser().parse_args(argv)
-    try:
-        return int(args.func(args))
-    except (ScenarioError, PipelineError, ValueError) as error:
-        print(f'vmv {args.command}: error: {error}', file=sys.stderr)  # as argparse's own
-        return 2
-    except KeyboardInterrupt:
-        print(f'vmv {args.command}: interrupted', file=sys.stderr)
-        return 130
-
-
-if __name__ == '__main__':
-    raise SystemExit(main())

@@ -38,7 +38,7 @@ def _grid_line(recording: Recording) -> str:
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from vmv.cli import print_run
+    from vmv.cli.run import print_run
     from vmv.report import write_report
 
     recording = _recording(args, need_truth=True)

@@ -1,0 +1,5 @@
+"""``python -m vmv.cli``: the ``vmv`` command."""
+
+from vmv.cli import main
+
+raise SystemExit(main())
