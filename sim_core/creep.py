@@ -136,13 +136,10 @@ def shen_hedrick_elkins(
 ) -> tuple[float, float]:
     """Shen–Hedrick–Elkins: the linear force scaled to μN(u - u²/3 + u³/27), u = F/(μN) < 3."""
     fx, fy = kalker_linear(patch, xi_x, xi_y, spin_per_m)
-    force = math.hypot(fx, fy)
     limit = patch.friction_coefficient * patch.normal_force_n
-    if force == 0.0:
-        return 0.0, 0.0
-    u = force / limit
-    saturated = limit * (u - u * u / 3.0 + u**3 / 27.0) if u < 3.0 else limit
-    return fx * saturated / force, fy * saturated / force
+    return saturate(
+        0, fx, fy, xi_x, xi_y, spin_per_m, 0.0, 0.0, 0.0, patch.a_m, patch.b_m, limit, 0.0
+    )
 
 
 def polach(
@@ -154,26 +151,46 @@ def polach(
     |ξy| (one public transcription has this inequality the wrong way round, which loses the
     force of pure spin); the spin force uses K_S = 1 + 6.3(1 - exp(-a/b)).
     """
-    a, b, q, f = patch.a_m, patch.b_m, patch.normal_force_n, patch.friction_coefficient
-    g = patch.shear_modulus_pa
-    c11, c22, c23 = kalker_coefficients(a / b, patch.poisson_ratio)
-    xi_yc = xi_y + spin_per_m * a if abs(xi_y + spin_per_m * a) > abs(xi_y) else xi_y
+    c11, c22, c23 = kalker_coefficients(patch.a_m / patch.b_m, patch.poisson_ratio)
+    limit = patch.friction_coefficient * patch.normal_force_n
+    return saturate(
+        1, 0.0, 0.0, xi_x, xi_y, spin_per_m, c11, c22, c23, patch.a_m, patch.b_m, limit,
+        patch.shear_modulus_pa,
+    )  # fmt: skip
+
+
+def saturate(
+    law: int, fx: float, fy: float, xi_x: float, xi_y: float, spin: float, c11: float,
+    c22: float, c23: float, a: float, b: float, mu_n: float, g: float,
+) -> tuple[float, float]:  # fmt: skip
+    """Saturated creep force (Fx, Fy) [N]: law 0 Shen–Hedrick–Elkins of the linear Kalker forces
+    (fx, fy), law 1 Polach of the creepages ξx, ξy, the spin [1/m], Kalker's c11, c22, c23, the
+    semi-axes a, b [m] and G [Pa]; μN [N] either way. The one Python copy, which the vehicles'
+    references call (the compiled kernels have their own, tested against these)."""
+    if law == 0:  # Shen–Hedrick–Elkins
+        force = math.hypot(fx, fy)
+        if force == 0.0:
+            return 0.0, 0.0
+        u = force / mu_n
+        sat = mu_n * (u - u * u / 3.0 + u**3 / 27.0) if u < 3.0 else mu_n
+        return fx * sat / force, fy * sat / force
+    xi_yc = xi_y + spin * a if abs(xi_y + spin * a) > abs(xi_y) else xi_y
     s_c = math.hypot(xi_x, xi_yc)
     if s_c == 0.0:
         return 0.0, 0.0
     s = math.hypot(xi_x, xi_y)
     c_jj = math.hypot(c11 * xi_x / s, c22 * xi_y / s) if s > 0.0 else 0.0
-    eps = 0.25 * g * math.pi * a * b * c_jj * s_c / (q * f)
-    force = 2.0 * q * f / math.pi * (eps / (1.0 + eps * eps) + math.atan(eps))
+    eps = 0.25 * g * math.pi * a * b * c_jj * s_c / mu_n
+    total = 2.0 * mu_n / math.pi * (eps / (1.0 + eps * eps) + math.atan(eps))
     k_s = 1.0 + 6.3 * (1.0 - math.exp(-a / b))
-    eps_m = 8.0 / 3.0 * g * b * math.sqrt(a * b) / (q * f) * c23 * s_c / k_s
+    eps_m = 8.0 / 3.0 * g * b * math.sqrt(a * b) / mu_n * c23 * s_c / k_s
     delta = (eps_m**2 - 1.0) / (eps_m**2 + 1.0)
     k_m = (
         abs(eps_m) * (delta**3 / 3.0 - delta**2 / 2.0 + 1.0 / 6.0)
         - math.sqrt((1.0 - delta**2) ** 3) / 3.0
     )
-    f_spin = -9.0 / 16.0 * a * q * f * k_m * k_s * spin_per_m / s_c
-    return -force * xi_x / s_c, -(force * xi_y / s_c + f_spin)
+    f_spin = -9.0 / 16.0 * a * mu_n * k_m * k_s * spin / s_c
+    return -total * xi_x / s_c, -(total * xi_y / s_c + f_spin)
 
 
 FASTSIM_LAYOUTS = ('uniform', 'kalker1982')

@@ -53,7 +53,7 @@ from numpy.typing import NDArray
 from sim_core.bogie_params import CREEP_LAWS, BogieParams
 from sim_core.contact_geometry import ContactGeometry
 from sim_core.contact_table import RsgeoTable
-from sim_core.creep import kalker_coefficients
+from sim_core.creep import kalker_coefficients, saturate
 from sim_core.errors import ParameterError
 from sim_core.hertz import contact_modulus, curvature_sums, hertz_contact
 from sim_core.run import nadal_limit
@@ -477,49 +477,6 @@ def rail_positions_m(track: RailTrack, s_m: float) -> tuple[float, float]:
     return float(geometry.left_m[0]), float(geometry.right_m[0])
 
 
-def _creep(
-    law: int,
-    fx: float,
-    fy: float,
-    xi_x: float,
-    xi_y: float,
-    spin: float,
-    row: Array,
-    a: float,
-    b: float,
-    n: float,
-    p: HalfCarParams,
-) -> tuple[float, float]:
-    """Saturated creep force (Fx, Fy) from the linear Kalker forces fx, fy (module docstring)."""
-    mu_n = p.friction_coefficient * n
-    if law == 0:  # Shen–Hedrick–Elkins
-        force = math.hypot(fx, fy)
-        if force == 0.0:
-            return 0.0, 0.0
-        u = force / mu_n
-        sat = mu_n * (u - u * u / 3.0 + u**3 / 27.0) if u < 3.0 else mu_n
-        return fx * sat / force, fy * sat / force
-    # Polach (1999), with the table's Kalker coefficients (sim_core.creep.polach)
-    g, c11, c22, c23 = p.shear_modulus_pa, row[_C11], row[_C22], row[_C23]
-    xi_yc = xi_y + spin * a if abs(xi_y + spin * a) > abs(xi_y) else xi_y
-    s_c = math.hypot(xi_x, xi_yc)
-    if s_c == 0.0:
-        return 0.0, 0.0
-    s = math.hypot(xi_x, xi_y)
-    c_jj = math.hypot(c11 * xi_x / s, c22 * xi_y / s) if s > 0.0 else 0.0
-    eps = 0.25 * g * math.pi * a * b * c_jj * s_c / mu_n
-    total = 2.0 * mu_n / math.pi * (eps / (1.0 + eps * eps) + math.atan(eps))
-    k_s = 1.0 + 6.3 * (1.0 - math.exp(-a / b))
-    eps_m = 8.0 / 3.0 * g * b * math.sqrt(a * b) / mu_n * c23 * s_c / k_s
-    delta = (eps_m**2 - 1.0) / (eps_m**2 + 1.0)
-    k_m = (
-        abs(eps_m) * (delta**3 / 3.0 - delta**2 / 2.0 + 1.0 / 6.0)
-        - math.sqrt((1.0 - delta**2) ** 3) / 3.0
-    )
-    f_spin = -9.0 / 16.0 * a * mu_n * k_m * k_s * spin / s_c
-    return -total * xi_x / s_c, -(total * xi_y / s_c + f_spin)
-
-
 def wheel_forces(
     p: HalfCarParams,
     contact: HalfCarContact,
@@ -557,7 +514,10 @@ def wheel_forces(
     gab = p.shear_modulus_pa * a * b
     fx_lin = -gab * row[_C11] * xi_x
     fy_lin = -gab * (row[_C22] * xi_y + math.sqrt(a * b) * row[_C23] * spin)
-    fx, fy = _creep(CREEP_LAWS[p.creep_law], fx_lin, fy_lin, xi_x, xi_y, spin, row, a, b, n, p)
+    fx, fy = saturate(
+        CREEP_LAWS[p.creep_law], fx_lin, fy_lin, xi_x, xi_y, spin, row[_C11], row[_C22],
+        row[_C23], a, b, p.friction_coefficient * n, p.shear_modulus_pa,
+    )  # fmt: skip
     cos_ang = cosd * math.cos(phi) - s * sind * math.sin(phi)  # cos(δ ± φ)
     sin_ang = sind * math.cos(phi) + s * cosd * math.sin(phi)  # sin(δ ± φ)
     force_x = fx - fy * psi * cosd

@@ -50,6 +50,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 from numpy.typing import NDArray
 
+from sim_core.creep import saturate
 from sim_core.errors import ParameterError
 from sim_core.half_car import (
     _A0,
@@ -67,7 +68,6 @@ from sim_core.half_car import (
     HalfCarParams,
     HalfCarRun,
     RailTrack,
-    _creep,
     speed_at,
 )
 from sim_core.validate import finite, non_negative, positive
@@ -185,16 +185,6 @@ class NonlinearWheelset:
 
     params: NonlinearWheelsetParams
     contact: HalfCarContact
-    _creep_params: HalfCarParams = field(init=False, repr=False)
-
-    def __post_init__(self) -> None:
-        p = self.params
-        proxy = HalfCarParams(
-            friction_coefficient=p.friction_coefficient,
-            shear_modulus_pa=p.shear_modulus_pa * p.creep_factor,
-            creep_law=p.creep_law,
-        )
-        object.__setattr__(self, '_creep_params', proxy)
 
     @property
     def nadal_limit(self) -> float:
@@ -275,12 +265,13 @@ def reference_rhs(
                 continue
             scale = (normal[w] / row[_N0]) ** (1.0 / 3.0)
             a, b = row[_A0] * scale, row[_B0] * scale
-            gab = model._creep_params.shear_modulus_pa * a * b
+            g_mod = p.shear_modulus_pa * p.creep_factor
+            gab = g_mod * a * b
             fx_lin = -gab * row[_C11] * xi_x
             fy_lin = -gab * (row[_C22] * xi_y + math.sqrt(a * b) * row[_C23] * spin)
-            creep[w] = _creep(
-                CREEP_LAWS[p.creep_law], fx_lin, fy_lin, xi_x, xi_y, spin, row, a, b, normal[w],
-                model._creep_params,
+            creep[w] = saturate(
+                CREEP_LAWS[p.creep_law], fx_lin, fy_lin, xi_x, xi_y, spin, row[_C11], row[_C22],
+                row[_C23], a, b, p.friction_coefficient * normal[w], g_mod,
             )  # fmt: skip
     lateral = yaw = 0.0
     for w, (row, sign) in enumerate(zip(rows, (1.0, -1.0), strict=True)):

@@ -124,7 +124,9 @@ def test_node_reads_a_params_file_as_the_scenario_loader_does(
     """`240` (a ROS integer) for a double, `1.2e3` (a ROS double): the node and
     `vmv scenario --check` agree on both, and on the refusal of a value out of range."""
     path = tmp_path / 'ints.yaml'
-    path.write_text('/**:\n  ros__parameters:\n    run: {distance_m: 240, speed_m_s: 3e1}\n')
+    path.write_text(
+        '/**:\n  ros__parameters:\n    scenario: ints\n    run: {distance_m: 240, speed_m_s: 3e1}\n'
+    )
     context = Context()
     rclpy.init(args=['vmv', '--ros-args', '--params-file', str(path)], context=context)
     try:
