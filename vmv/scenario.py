@@ -119,13 +119,20 @@ class StabilitySection:
             )
 
 
+#: The vertical wheelset's own defaults (one definition, sim_core/vertical_wheelset.py).
+_VERTICAL_DEFAULTS: dict[str, float] = {
+    f.name: f.default for f in dataclasses.fields(VerticalWheelset) if isinstance(f.default, float)
+}
+
+
 @dataclass(frozen=True, slots=True, kw_only=True)
 class VerticalSection:
-    """Vertical suspension and contact of the wheelset; its mass and wheel load are in ``vehicle``."""
+    """Vertical suspension and contact of the wheelset (defaults: :class:`VerticalWheelset`'s);
+    its mass and wheel load are in ``vehicle``."""
 
-    primary_stiffness_n_per_m: float = 2 * 3.646e6
-    primary_damping_n_s_per_m: float = 2 * 1.0e4
-    static_penetration_m: float = 7.01077e-5
+    primary_stiffness_n_per_m: float = _VERTICAL_DEFAULTS['primary_stiffness_n_per_m']
+    primary_damping_n_s_per_m: float = _VERTICAL_DEFAULTS['primary_damping_n_s_per_m']
+    static_penetration_m: float = _VERTICAL_DEFAULTS['static_penetration_m']
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
