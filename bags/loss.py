@@ -3,6 +3,9 @@
 from dataclasses import dataclass
 from typing import Literal
 
+import numpy as np
+from numpy.typing import ArrayLike
+
 from bags.errors import BagError
 
 __all__ = ['LossCounter', 'LossReport', 'stamp_from_cdr']
@@ -62,13 +65,16 @@ class LossCounter:
         '_period_ns',
         '_received',
         '_seen',
+        '_seen_count',
     )
 
     def __init__(self, *, first_ns: int, period_ns: int, expected: int) -> None:
         if period_ns <= 0 or expected <= 0:
             raise BagError(f'period_ns and expected must be > 0, got {period_ns} and {expected}')
         self._first_ns, self._period_ns, self._expected = first_ns, period_ns, expected
-        self._seen: set[int] = set()
+        # one flag per grid sample (bounded: a byte a sample, not a Python int per stamp)
+        self._seen = np.zeros(expected, dtype=bool)
+        self._seen_count = 0
         self._received = 0
         self._out_of_order = 0
         self._off_grid = 0
@@ -77,14 +83,15 @@ class LossCounter:
     @property
     def complete(self) -> bool:
         """True once every expected sample has arrived."""
-        return len(self._seen) >= self._expected
+        return self._seen_count >= self._expected
 
     def end_at(self, samples: int) -> None:
         """The run ends after ``samples`` samples (its vehicle stopped): expect no more."""
         if not 0 < samples <= self._expected:
             raise BagError(f'samples must be in [1, {self._expected}], got {samples}')
         self._expected = samples
-        self._seen = {k for k in self._seen if k < samples}
+        self._seen = self._seen[:samples].copy()
+        self._seen_count = int(np.count_nonzero(self._seen))
 
     def add(self, stamp_ns: int) -> None:
         """Account for one arrived message with stamp ``stamp_ns``."""
@@ -96,7 +103,30 @@ class LossCounter:
         if remainder or not 0 <= k < self._expected:
             self._off_grid += 1
             return
-        self._seen.add(k)
+        if not self._seen[k]:
+            self._seen[k] = True
+            self._seen_count += 1
+
+    def add_many(self, stamps_ns: ArrayLike) -> None:
+        """Account for messages with stamps ``stamps_ns`` (n,) arrived in that order; the same
+        counts as :meth:`add` of each in turn."""
+        stamps = np.asarray(stamps_ns, dtype=np.int64).reshape(-1)
+        if stamps.size == 0:
+            return
+        self._received += stamps.size
+        latest = np.maximum.accumulate(stamps)  # the latest stamp up to each message
+        if self._last_ns is not None:
+            latest = np.maximum(latest, self._last_ns)
+        first = stamps[0] if self._last_ns is None else self._last_ns
+        self._out_of_order += int(
+            np.count_nonzero(stamps < np.concatenate([[first], latest[:-1]]))
+        )
+        self._last_ns = int(latest[-1])
+        k, remainder = np.divmod(stamps - self._first_ns, self._period_ns)
+        on_grid = (remainder == 0) & (k >= 0) & (k < self._expected)
+        self._off_grid += int(stamps.size - np.count_nonzero(on_grid))
+        self._seen[k[on_grid]] = True
+        self._seen_count = int(np.count_nonzero(self._seen))
 
     def report(self) -> LossReport:
         """Counts so far; samples not yet arrived count as dropped."""
@@ -104,8 +134,8 @@ class LossCounter:
         return LossReport(
             expected=self._expected,
             received=self._received,
-            dropped=self._expected - len(self._seen),
-            duplicated=on_grid - len(self._seen),
+            dropped=self._expected - self._seen_count,
+            duplicated=on_grid - self._seen_count,
             out_of_order=self._out_of_order,
             off_grid=self._off_grid,
         )

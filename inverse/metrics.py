@@ -19,9 +19,12 @@ from inverse.errors import MetricsError
 
 __all__ = [
     'BANDS',
+    'BandSums',
     'VerdictRule',
+    'band_entry',
     'band_metrics',
     'band_pass',
+    'band_sums',
     'band_table',
     'section_std',
     'sinusoid_amplitude',
@@ -109,6 +112,98 @@ def band_pass(
 _WELCH_SEGMENT_M = 4 * 70.0
 
 
+@dataclass(frozen=True, slots=True, kw_only=True)
+class BandSums:
+    """Additive sums of one band over one record (or several: add them), from which
+    :func:`band_entry` computes the metrics of :func:`band_table`.
+
+    ``n`` samples of the band-passed truth xt and estimate xe: Σxt, Σxt², Σxe, Σxe², Σxt·xe and
+    Σ(xe - xt)²; ``segments`` Welch segments, and the in-band sums of their averaged cross and
+    auto spectra times ``segments`` (so spectra of several records average by segment count);
+    ``reference_n`` and ``reference_sq`` the samples and Σ of the truth's 3-70 m band squared.
+    """
+
+    n: int
+    truth_sum: float
+    truth_sq: float
+    estimate_sum: float
+    estimate_sq: float
+    cross: float
+    error_sq: float
+    segments: int
+    sxy: complex
+    sxx: float
+    syy: float
+    reference_n: int
+    reference_sq: float
+
+    def __add__(self, other: 'BandSums') -> 'BandSums':
+        return BandSums(
+            **{name: getattr(self, name) + getattr(other, name) for name in self.__slots__}
+        )
+
+
+def band_sums(
+    truth: NDArray[np.float64],
+    estimate: NDArray[np.float64],
+    spacing_m: float,
+    bands: dict[str, tuple[float, float]],
+) -> dict[str, BandSums]:
+    """The :class:`BandSums` of every band of one record (truth and estimate (n,))."""
+    _check_pair(truth, estimate)
+    nperseg = min(truth.size, max(256, round(_WELCH_SEGMENT_M / spacing_m)))
+    segments = (truth.size - nperseg) // (nperseg - nperseg // 2) + 1
+    fs = 1.0 / spacing_m
+    k, Sxy = csd(truth, estimate, fs=fs, nperseg=nperseg, detrend='linear')
+    _, Sxx = welch(truth, fs=fs, nperseg=nperseg, detrend='linear')
+    _, Syy = welch(estimate, fs=fs, nperseg=nperseg, detrend='linear')
+    reference_sq = float(np.sum(band_pass(truth, spacing_m, 3.0, 70.0) ** 2))
+    sums = {}
+    for name, (shortest, longest) in bands.items():
+        xt = band_pass(truth, spacing_m, shortest, longest)
+        xe = band_pass(estimate, spacing_m, shortest, longest)
+        in_band = (k >= 1.0 / longest) & (k <= 1.0 / shortest)
+        sums[name] = BandSums(
+            n=truth.size,
+            truth_sum=float(np.sum(xt)),
+            truth_sq=float(np.sum(xt**2)),
+            estimate_sum=float(np.sum(xe)),
+            estimate_sq=float(np.sum(xe**2)),
+            cross=float(np.sum(xt * xe)),
+            error_sq=float(np.sum((xe - xt) ** 2)),
+            segments=segments,
+            sxy=complex(Sxy[in_band].sum()) * segments,
+            sxx=float(Sxx[in_band].sum()) * segments,
+            syy=float(Syy[in_band].sum()) * segments,
+            reference_n=truth.size,
+            reference_sq=reference_sq,
+        )
+    return sums
+
+
+def band_entry(sums: BandSums, rule: VerdictRule) -> dict[str, Any]:
+    """Metrics (keys of DESIGN.md's B) and verdict of one band from its sums."""
+    n = sums.n
+    truth_rms = math.sqrt(sums.truth_sq / n)
+    error_rms = math.sqrt(sums.error_sq / n)
+    truth_var = max(sums.truth_sq / n - (sums.truth_sum / n) ** 2, 0.0)
+    estimate_var = max(sums.estimate_sq / n - (sums.estimate_sum / n) ** 2, 0.0)
+    denominator = math.sqrt(truth_var * estimate_var)
+    sxy, sxx, syy = sums.sxy / sums.segments, sums.sxx / sums.segments, sums.syy / sums.segments
+    metrics: dict[str, Any] = {
+        'rms_error_m': error_rms,
+        'nrmse': error_rms / truth_rms if truth_rms > 0 else None,
+        'correlation': sums.cross / n / denominator if denominator > 0 else 0.0,
+        'gain': abs(sxy) / sxx if sxx > 0 else 0.0,
+        'phase_rad': float(np.angle(sxy)),
+        'coherence': abs(sxy) ** 2 / (sxx * syy) if sxx * syy > 0 else 0.0,
+        'truth_rms_m': truth_rms,
+    }
+    reference_rms = math.sqrt(sums.reference_sq / sums.reference_n)
+    metrics['verdict'] = rule.verdict(metrics, truth_rms, reference_rms)
+    return metrics
+
+
 def band_table(
     truth: NDArray[np.float64],
     estimate: NDArray[np.float64],
@@ -117,39 +212,10 @@ def band_table(
     rule: VerdictRule,
 ) -> dict[str, dict[str, Any]]:
     """Metrics (keys of DESIGN.md's B) of every band, from one set of Welch spectra."""
-    _check_pair(truth, estimate)
-    nperseg = min(truth.size, max(256, round(_WELCH_SEGMENT_M / spacing_m)))
-    fs = 1.0 / spacing_m
-    k, Sxy = csd(truth, estimate, fs=fs, nperseg=nperseg, detrend='linear')
-    _, Sxx = welch(truth, fs=fs, nperseg=nperseg, detrend='linear')
-    _, Syy = welch(estimate, fs=fs, nperseg=nperseg, detrend='linear')
-    reference = band_pass(truth, spacing_m, 3.0, 70.0)
-    reference_rms = float(np.sqrt(np.mean(reference**2)))
-    table = {}
-    for name, (shortest, longest) in bands.items():
-        xt = band_pass(truth, spacing_m, shortest, longest)
-        xe = band_pass(estimate, spacing_m, shortest, longest)
-        truth_rms = float(np.sqrt(np.mean(xt**2)))
-        error_rms = float(np.sqrt(np.mean((xe - xt) ** 2)))
-        denominator = float(np.std(xt) * np.std(xe))
-        in_band = (k >= 1.0 / longest) & (k <= 1.0 / shortest)
-        sxy, sxx, syy = (
-            complex(Sxy[in_band].sum()),
-            float(Sxx[in_band].sum()),
-            float(Syy[in_band].sum()),
-        )
-        metrics: dict[str, Any] = {
-            'rms_error_m': error_rms,
-            'nrmse': error_rms / truth_rms if truth_rms > 0 else None,
-            'correlation': float(np.mean(xt * xe) / denominator) if denominator > 0 else 0.0,
-            'gain': abs(sxy) / sxx if sxx > 0 else 0.0,
-            'phase_rad': float(np.angle(sxy)),
-            'coherence': abs(sxy) ** 2 / (sxx * syy) if sxx * syy > 0 else 0.0,
-            'truth_rms_m': truth_rms,
-        }
-        metrics['verdict'] = rule.verdict(metrics, truth_rms, reference_rms)
-        table[name] = metrics
-    return table
+    return {
+        name: band_entry(sums, rule)
+        for name, sums in band_sums(truth, estimate, spacing_m, bands).items()
+    }
 
 
 def band_metrics(

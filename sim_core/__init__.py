@@ -10,7 +10,7 @@ from sim_core.rim_errors import RimError
 from sim_core.rim_moving_load import MovingLoad, solution_region, steady_state_response
 from sim_core.rim_statics import infinite_beam_deflection_m, rim_deflection_m
 from sim_core.rim_waves import critical_phase_velocity_m_s, dispersion
-from sim_core.run import RunParams, RunRecord, VehicleHealth, simulate_run
+from sim_core.run import RunParams, RunRecord, VehicleHealth, simulate_run, simulate_run_chunks
 from sim_core.sensor import AxleSensor
 from sim_core.track import RailGeometry, SinusoidalTrack
 from sim_core.vertical_wheelset import VerticalWheelset
@@ -41,6 +41,7 @@ __all__ = [
     'infinite_beam_deflection_m',
     'rim_deflection_m',
     'simulate_run',
+    'simulate_run_chunks',
     'solution_region',
     'steady_state_response',
     'wheel_centre_path',

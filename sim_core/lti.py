@@ -40,10 +40,14 @@ class FirstOrderHold:
         E = expm(M)
         return cls(E[:n, :n], E[:n, n], E[:n, n + 1])
 
-    def simulate(self, u: NDArray[np.float64]) -> NDArray[np.float64]:
-        """States (len(u), n) from rest at sample 0 for the input samples ``u``."""
+    def simulate(
+        self, u: NDArray[np.float64], initial: NDArray[np.float64] | None = None
+    ) -> NDArray[np.float64]:
+        """States (len(u), n) for the input samples ``u``, from ``initial`` at sample 0 (rest
+        if None): a run continues from its last sample with that sample's state and input first."""
         states = np.zeros((u.size, self.Phi.shape[0]))
-        x = np.zeros(self.Phi.shape[0])
+        x = np.zeros(self.Phi.shape[0]) if initial is None else np.array(initial, dtype=np.float64)
+        states[0] = x
         for k in range(u.size - 1):
             x = self.Phi @ x + self.G1 * u[k] + self.G2 * (u[k + 1] - u[k])
             states[k + 1] = x

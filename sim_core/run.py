@@ -7,19 +7,23 @@ sensor's s̃_k and ṽ_k (``sim_core.sensor``).
 """
 
 import math
-from dataclasses import dataclass, field
+from collections.abc import Iterator
+from dataclasses import dataclass, field, fields, replace
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from sim_core.errors import ParameterError
 from sim_core.linear_wheelset import LinearWheelset
+from sim_core.lti import FirstOrderHold
 from sim_core.sensor import AxleSensor
+from sim_core.sensor_stream import SensorStream
 from sim_core.track import RailGeometry, TrackModel
 from sim_core.validate import finite, positive
 from sim_core.vertical_wheelset import VerticalWheelset
 
-__all__ = ['RunParams', 'RunRecord', 'VehicleHealth', 'simulate_run']
+__all__ = ['RunParams', 'RunRecord', 'VehicleHealth', 'simulate_run', 'simulate_run_chunks']
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -115,6 +119,39 @@ class RunRecord:
         """Samples in the record: the run's, or those before the event that stopped it."""
         return int(self.stamps_ns.size)
 
+    def take(self, first: int, stop: int) -> 'RunRecord':
+        """Samples ``first`` … ``stop - 1`` of the record, as a record of their own."""
+        cut = slice(first, stop)
+
+        def part(values: NDArray[Any] | None) -> NDArray[Any] | None:
+            return None if values is None else values[cut]
+
+        rails, health = self.rails, self.health
+        return replace(
+            self,
+            stamps_ns=self.stamps_ns[cut],
+            s_m=self.s_m[cut],
+            states=self.states[cut],
+            measured=self.measured[cut],
+            vertical_states=self.vertical_states[cut],
+            vertical_measured=self.vertical_measured[cut],
+            rails=RailGeometry(
+                alignment_m=rails.alignment_m[cut],
+                gauge_m=rails.gauge_m[cut],
+                level_m=rails.level_m[cut],
+            ),
+            health=replace(
+                health,
+                **{
+                    f.name: getattr(health, f.name)[cut]
+                    for f in fields(health)
+                    if f.name != 'critical_speed_m_s'
+                },
+            ),
+            measured_s_m=part(self.measured_s_m),
+            measured_speed_m_s=part(self.measured_speed_m_s),
+        )
+
     @property
     def odometry_s_m(self) -> NDArray[np.float64]:
         """Distance s̃ (n,) the estimator receives on vehicle/odometry [m]."""
@@ -147,6 +184,35 @@ def simulate_run(
     vertical_states = vertical.simulate(step_s / substeps, track.level_m(fine_s_m))[::substeps]
     measured, vertical_measured = sensor.measure(states, vertical_states, step_s=step_s)
     measured_s_m, measured_speed_m_s = sensor.odometry(s_m, run.speed_m_s)
+    return _record(
+        run,
+        vehicle,
+        vertical,
+        stamps_ns,
+        s_m,
+        rails,
+        states,
+        vertical_states,
+        (measured, vertical_measured),
+        (measured_s_m, measured_speed_m_s),
+        vehicle.critical_speed_m_s(),
+    )
+
+
+def _record(
+    run: RunParams,
+    vehicle: LinearWheelset,
+    vertical: VerticalWheelset,
+    stamps_ns: NDArray[np.int64],
+    s_m: NDArray[np.float64],
+    rails: RailGeometry,
+    states: NDArray[np.float64],
+    vertical_states: NDArray[np.float64],
+    measured: tuple[NDArray[np.float64], NDArray[np.float64]],
+    odometry: tuple[NDArray[np.float64], NDArray[np.float64]],
+    critical_speed_m_s: float,
+) -> RunRecord:
+    """The record of samples ``stamps_ns`` with the vehicle's health computed from its states."""
     fx, fy = vehicle.creep_forces_n(run.speed_m_s, states, rails.alignment_m)
     relative_m = states[:, 0] - rails.alignment_m
     # The flange closes on the side the wheelset moves to; gauge widening opens both gaps.
@@ -156,18 +222,74 @@ def simulate_run(
         derailment_quotient=np.abs(fy) / vehicle.wheel_load_n,
         creep_utilisation=np.hypot(fx, fy) / (vehicle.friction_coefficient * vehicle.wheel_load_n),
         contact_force_ratio=vertical.contact_force_ratio(vertical_states, rails.level_m),
-        critical_speed_m_s=vehicle.critical_speed_m_s(),
+        critical_speed_m_s=critical_speed_m_s,
     )
     return RunRecord(
         params=run,
         stamps_ns=stamps_ns,
         s_m=s_m,
         states=states,
-        measured=measured,
+        measured=measured[0],
         vertical_states=vertical_states,
-        vertical_measured=vertical_measured,
+        vertical_measured=measured[1],
         rails=rails,
         health=health,
-        measured_s_m=measured_s_m,
-        measured_speed_m_s=measured_speed_m_s,
+        measured_s_m=odometry[0],
+        measured_speed_m_s=odometry[1],
     )
+
+
+def simulate_run_chunks(
+    run: RunParams,
+    track: TrackModel,
+    vehicle: LinearWheelset,
+    sensor: AxleSensor,
+    vertical: VerticalWheelset,
+    chunk_samples: int,
+) -> Iterator[RunRecord]:
+    """:func:`simulate_run` in consecutive records of ``chunk_samples`` samples (the last one
+    shorter), each with the run's own stamps and distances: the same numbers as the whole run,
+    with the memory of one chunk. Each chunk continues the exact discretisation from the state
+    and input of the previous chunk's last sample, and the sensor draws its streams on
+    (:class:`~sim_core.sensor_stream.SensorStream`).
+    """
+    if chunk_samples < 2:
+        raise ParameterError(f'chunk_samples must be >= 2, got {chunk_samples!r}')
+    n = run.samples
+    step_s = run.period_ns * 1e-9
+    lateral = FirstOrderHold.of(*vehicle.state_matrices(run.speed_m_s), step_s)
+    substeps = vertical.substeps(step_s)
+    heave = FirstOrderHold.of(*vertical.state_matrices(), step_s / substeps)
+    stream = SensorStream(sensor, n, step_s)
+    critical = vehicle.critical_speed_m_s()
+    last: tuple[NDArray[np.float64], float, NDArray[np.float64]] | None = None
+    for first in range(0, n, chunk_samples):
+        stop = min(n, first + chunk_samples)
+        stamps_ns = np.arange(first, stop, dtype=np.int64) * run.period_ns
+        s_m = np.asarray(run.speed_m_s * stamps_ns * 1e-9, dtype=np.float64)
+        rails = track.sample(s_m)
+        # the fine vertical grid of simulate_run, from the previous sample on
+        begin = max(0, first - 1) * substeps
+        fine_s_m = run.speed_m_s * step_s * np.arange(begin, (stop - 1) * substeps + 1) / substeps
+        level = track.level_m(fine_s_m)
+        if last is None:
+            states = lateral.simulate(rails.alignment_m)
+            heaves = heave.simulate(level)[::substeps]
+        else:
+            x, u, z = last
+            states = lateral.simulate(np.concatenate([[u], rails.alignment_m]), x)[1:]
+            heaves = heave.simulate(level, z)[::substeps][1:]
+        last = (states[-1], float(rails.alignment_m[-1]), heaves[-1])
+        yield _record(
+            run,
+            vehicle,
+            vertical,
+            stamps_ns,
+            s_m,
+            rails,
+            states,
+            heaves,
+            stream.measure(states, heaves),
+            stream.odometry(s_m, run.speed_m_s),
+            critical,
+        )

@@ -43,9 +43,10 @@ from inverse.metrics import BANDS, band_pass
 from inverse.trust import TrustRule
 from vmv.estimators import BatchEstimate, batch_estimate, nis_health
 from vmv.recording import VERTICAL, Recording
-from vmv.report import grid_values, trust_windows, vehicle_speeds, write_report
+from vmv.report import grid_values, vehicle_speeds, write_report
 from vmv.run_folder import bag_path
 from vmv.scenario import scenario_to_yaml
+from vmv.scoring import trust_windows
 
 __all__ = ['NO_VERDICT', 'estimate_markdown', 'estimate_recording', 'whole_estimate']
 

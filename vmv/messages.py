@@ -5,10 +5,10 @@ of the same scenario record the same content.
 """
 
 import math
-from typing import Any
+from typing import Any, Protocol
 
 from bags import Joints, Odometry, Status, StatusLevel
-from sim_core import RunRecord
+from sim_core import RunParams, RunRecord
 
 __all__ = [
     'ESTIMATE_JOINTS',
@@ -17,6 +17,7 @@ __all__ = [
     'STEP_TOPICS',
     'TRACK_JOINTS',
     'WHEELSET_JOINTS',
+    'RunProgress',
     'estimate_record',
     'estimator_status',
     'health_statuses',
@@ -147,7 +148,22 @@ RUN_STATUS = 'vmv/simulator/run'
 RECORDER_STATUS = 'vmv/comparator/run'
 
 
-def run_status(record: RunRecord, published: int, interrupted_at_m: float | None = None) -> Status:
+class RunProgress(Protocol):
+    """What a run status says of a run: its parameters, samples and why it stopped early."""
+
+    @property
+    def params(self) -> RunParams: ...
+
+    @property
+    def samples(self) -> int: ...
+
+    @property
+    def stopped(self) -> str: ...
+
+
+def run_status(
+    record: RunProgress, published: int, interrupted_at_m: float | None = None
+) -> Status:
     """Progress of the simulator: samples published out of the record's total.
 
     A run the vehicle stopped early (derailment, flange climb, wheel lift) ends with an ERROR

@@ -1,21 +1,28 @@
 """The pipeline in-process, without DDS: simulate, estimate, record and report one run.
 
 It calls the same core functions in the same order as the three nodes do, and writes the same
-run folder, so every tool reads both kinds of run. Without a bag (``bag=False``, what a study's
-tasks use: their bags would be deleted unread) the same messages are gathered in memory into the
-:class:`~bags.RunBag` the report is computed from, so the report is the same, minus the disk.
-Without the live estimator as well (``live=False``) the report computes every method, the live
-one included, from the recorded measurement, as it does for the others.
+run folder, so every tool reads both kinds of run. The run goes chunk by chunk (about one report
+section each): the simulator's arrays of a chunk go to the live estimator, into the bag (only
+there are messages built) and, as a :class:`~vmv.grid_span.GridSpan`, to the report, which is
+computed section by section; so a run of any length needs the memory of a few chunks. Without a
+bag (``bag=False``, what a study's tasks use: their bags would be deleted unread) the same arrays
+go to the report, which is therefore the same, minus the disk. Without the live estimator as well
+(``live=False``) the report computes every method, the live one included, from the recorded
+measurement, as it does for the others.
 """
 
 import math
+from collections.abc import Callable, Generator, Iterator
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from bags import (
     CLOCK,
+    COUNTED_TOPICS,
     DIAGNOSTICS,
     ESTIMATE,
     MEASUREMENT,
@@ -23,17 +30,16 @@ from bags import (
     STATE,
     TRUTH,
     BagRecorder,
-    Joints,
-    JointSeries,
-    RunBag,
+    LossCounter,
+    LossReport,
     clock_cdr,
     diagnostics_cdr,
     joints_cdr,
     odometry_cdr,
-    read_run_bag,
 )
-from sim_core import RunRecord
-from vmv.estimators import streaming_estimator
+from sim_core import RunParams, RunRecord
+from vmv.estimators import BatchEstimate, StreamingEstimator, streaming_estimator
+from vmv.grid_span import GridSpan
 from vmv.messages import (
     estimate_record,
     estimator_status,
@@ -41,16 +47,208 @@ from vmv.messages import (
     run_status,
     step_records,
 )
-from vmv.report import count_losses, write_report
+from vmv.report import write_span_report
 from vmv.run_folder import bag_path, prepare_run_folder
 from vmv.scenario import Scenario, scenario_to_yaml
 
-__all__ = ['diagnostics_every', 'live_estimates', 'memory_run_bag', 'run_offline']
+__all__ = ['chunk_samples', 'diagnostics_every', 'run_offline']
 
 
 def diagnostics_every(scenario: Scenario) -> int:
     """Samples between two diagnostics messages: one per simulated second."""
     return max(1, round(1e9 / scenario.run.period_ns))
+
+
+def chunk_samples(scenario: Scenario) -> int:
+    """Samples simulated at a time: a whole number of diagnostics periods, about a report
+    section (so a run of up to 1.5 sections, one section, is simulated in one piece)."""
+    every = diagnostics_every(scenario)
+    spacing = scenario.run.speed_m_s * scenario.run.period_ns * 1e-9
+    per = 1.5 * scenario.comparator.section_m / spacing
+    return every * max(1, math.ceil(per / every))
+
+
+@dataclass(frozen=True, slots=True)
+class _Progress:
+    """What :func:`vmv.messages.run_status` reads of a record, for the whole chunked run."""
+
+    params: RunParams
+    samples: int
+    stopped: str
+
+
+class _Estimates:
+    """The live estimator's output of one chunk, on its samples (NaN until estimated)."""
+
+    def __init__(self, first: int, count: int) -> None:
+        self.first = first
+        self.alignment = np.full(count, math.nan)
+        self.level = np.full(count, math.nan)
+        self.std = np.full(count, math.nan)
+        self.has_std = False
+
+    def batch(self) -> BatchEstimate:
+        return BatchEstimate(
+            alignment_m=_filled(self.alignment),
+            level_m=_filled(self.level),
+            alignment_std_m=_filled(self.std) if self.has_std else None,
+        )
+
+
+def _filled(values: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Samples without an estimate interpolated linearly, as a report reads a bag."""
+    finite = np.isfinite(values)
+    if finite.all() or not finite.any():
+        return values
+    index = np.arange(values.size)
+    return np.asarray(np.interp(index, index[finite], values[finite]), dtype=np.float64)
+
+
+class _ChunkedRun:
+    """One offline run fed chunk by chunk: live estimator, bag, loss counts, report spans."""
+
+    def __init__(
+        self, scenario: Scenario, samples: int, stopped: str, folder: Path | None, live: bool
+    ) -> None:
+        self.scenario, self.samples = scenario, samples
+        self.progress = _Progress(scenario.run, samples, stopped)
+        self.estimator: StreamingEstimator | None = streaming_estimator(scenario) if live else None
+        self.published = 0
+        self.pending: list[tuple[RunRecord, _Estimates]] = []
+        run = scenario.run
+        self.counters = {
+            t.name: LossCounter(first_ns=0, period_ns=run.period_ns, expected=samples)
+            for t in COUNTED_TOPICS
+            if live or t != ESTIMATE
+        }
+        self.recorder: BagRecorder | None = None
+        if folder is not None:
+            self.recorder = BagRecorder(
+                bag_path(folder),
+                mcap_stem=scenario.name,
+                custom_data={'vmv/scenario': scenario_to_yaml(scenario)},
+            )
+            self.recorder.open()
+
+    def spans(self, records: Iterator[RunRecord]) -> Generator[GridSpan]:
+        """The report's spans of the records; a span is handed out once its estimates are in."""
+        try:
+            for record in records:
+                estimates = _Estimates(
+                    int(record.stamps_ns[0]) // self.scenario.run.period_ns, record.samples
+                )
+                self.pending.append((record, estimates))
+                self._feed(record)
+                for name in (MEASUREMENT.name, ODOMETRY.name, STATE.name, TRUTH.name):
+                    self.counters[name].add_many(record.stamps_ns)
+                while len(self.pending) > 1:
+                    yield self._span(*self.pending.pop(0))
+            if self.estimator is not None:
+                self._publish(self.estimator.flush())
+                if self.recorder is not None and self.pending:
+                    self.recorder.write(
+                        DIAGNOSTICS.name,
+                        diagnostics_cdr(
+                            int(self.pending[-1][0].stamps_ns[-1]),
+                            [
+                                estimator_status(
+                                    self.scenario.estimator.method,
+                                    self.estimator.delay_m,
+                                    self.published,
+                                )
+                            ],
+                        ),
+                    )
+            while self.pending:
+                yield self._span(*self.pending.pop(0))
+        finally:
+            if self.recorder is not None:
+                self.recorder.close()
+                self.recorder = None
+
+    def _feed(self, record: RunRecord) -> None:
+        """Publish one chunk: to the estimator and, with a bag, every message of every step."""
+        recorder, estimator = self.recorder, self.estimator
+        if recorder is None:
+            if estimator is not None:
+                lateral, yaw = record.measured[:, 0], record.measured[:, 1]
+                vertical, s_m = record.vertical_measured[:, 0], record.odometry_s_m
+                for k in range(record.samples):
+                    self._publish(
+                        estimator.push(
+                            int(record.stamps_ns[k]),
+                            float(s_m[k]),
+                            float(lateral[k]),
+                            float(yaw[k]),
+                            float(vertical[k]),
+                        )
+                    )
+            return
+        every, n = diagnostics_every(self.scenario), self.samples
+        first = int(record.stamps_ns[0]) // self.scenario.run.period_ns
+        for i in range(record.samples):
+            k = first + i
+            measurement, odometry, state, truth = step_records(record, i)
+            stamp = measurement.stamp_ns
+            recorder.write(CLOCK.name, clock_cdr(stamp))
+            recorder.write(MEASUREMENT.name, joints_cdr(measurement))
+            recorder.write(ODOMETRY.name, odometry_cdr(odometry))
+            recorder.write(STATE.name, joints_cdr(state))
+            recorder.write(TRUTH.name, joints_cdr(truth))
+            if (k + 1) % every == 0 or k == n - 1:
+                statuses = [
+                    *health_statuses(record, max(0, i + 1 - every), i + 1),
+                    run_status(self.progress, k + 1),
+                ]
+                recorder.write(DIAGNOSTICS.name, diagnostics_cdr(stamp, statuses))
+            if estimator is not None:
+                self._publish(estimator.push(stamp, odometry.s_m, *measurement.positions))
+
+    def _publish(self, estimates: list[Any]) -> None:
+        if not estimates:
+            return
+        period = self.scenario.run.period_ns
+        stamps = np.array([e.stamp_ns for e in estimates], dtype=np.int64)
+        self.counters[ESTIMATE.name].add_many(stamps)
+        self.published += len(estimates)
+        for estimate in estimates:
+            if self.recorder is not None:
+                self.recorder.write(ESTIMATE.name, joints_cdr(estimate_record(estimate)))
+            k = estimate.stamp_ns // period
+            for _, target in reversed(self.pending):
+                if target.first <= k < target.first + target.alignment.size:
+                    i = k - target.first
+                    target.alignment[i] = estimate.alignment_m
+                    target.level[i] = estimate.level_m
+                    std = getattr(estimate, 'alignment_std_m', None)
+                    if std is not None:
+                        target.std[i], target.has_std = std, True
+                    break
+
+    def _span(self, record: RunRecord, estimates: _Estimates) -> GridSpan:
+        rails = record.rails
+        return GridSpan(
+            start=estimates.first,
+            alignment_m=rails.alignment_m,
+            gauge_m=rails.gauge_m,
+            left_m=rails.left_m,
+            level_m=rails.level_m,
+            lateral_m=record.measured[:, 0],
+            yaw_rad=record.measured[:, 1],
+            vertical_m=record.vertical_measured[:, 0],
+            state_lateral_m=record.states[:, 0],
+            published=estimates.batch() if self.estimator is not None else None,
+        )
+
+    def losses(self, spans: Iterator[GridSpan]) -> Callable[[], dict[str, LossReport]]:
+        """The loss counts, once the run is through (what is left of ``spans`` is run)."""
+
+        def counts() -> dict[str, LossReport]:
+            for _ in spans:
+                pass
+            return {topic: counter.report() for topic, counter in self.counters.items()}
+
+        return counts
 
 
 def run_offline(
@@ -66,118 +264,17 @@ def run_offline(
     without a bag) skips the live estimator.
     """
     folder = prepare_run_folder(output_dir, scenario)
-    record = scenario.simulate()
-    if bag:
-        run_bag = _recorded_run(scenario, record, folder)
-    else:
-        estimates = live_estimates(scenario, record) if live else None
-        run_bag = memory_run_bag(scenario, record, estimates)
-    losses = count_losses(run_bag, scenario)
-    if not live:
-        del losses[ESTIMATE.name]  # not lost: never estimated live
-    report = write_report(folder, run_bag, scenario, losses, plots=plots)
-    return folder, report
-
-
-def live_estimates(scenario: Scenario, record: RunRecord) -> list[Joints]:
-    """The track/estimate messages of the live estimator over the whole record."""
-    estimator = streaming_estimator(scenario)
-    out: list[Joints] = []
-    for k in range(record.samples):
-        measurement, odometry, _, _ = step_records(record, k)
-        pushed = estimator.push(measurement.stamp_ns, odometry.s_m, *measurement.positions)
-        out.extend(estimate_record(e) for e in pushed)
-    out.extend(estimate_record(e) for e in estimator.flush())
-    return out
-
-
-def _series(records: list[Joints]) -> JointSeries:
-    # as bags.reader decodes them: missing velocities are NaN
-    width = len(records[0].names)
-    missing = (math.nan,) * width
-    return JointSeries(
-        stamps_ns=np.array([r.stamp_ns for r in records], dtype=np.int64),
-        names=records[0].names,
-        positions=np.array([r.positions for r in records], dtype=np.float64).reshape(-1, width),
-        velocities=np.array(
-            [r.velocities if len(r.velocities) == width else missing for r in records],
-            dtype=np.float64,
-        ).reshape(-1, width),
-    )
-
-
-def memory_run_bag(
-    scenario: Scenario, record: RunRecord, estimates: list[Joints] | None
-) -> RunBag:
-    """The RunBag a recorded run would read back (of the diagnostics, the final run status);
-    ``estimates`` None: a run without the live estimator (no track/estimate topic)."""
-    steps = [step_records(record, k) for k in range(record.samples)]
-    stamps = [int(stamp) for stamp in record.stamps_ns]
-    joints = {
-        MEASUREMENT.name: _series([step[0] for step in steps]),
-        STATE.name: _series([step[2] for step in steps]),
-        TRUTH.name: _series([step[3] for step in steps]),
-    }
-    topics = {topic.name: stamps for topic in (CLOCK, MEASUREMENT, ODOMETRY, STATE, TRUTH)}
-    if estimates is not None:
-        topics[ESTIMATE.name] = [e.stamp_ns for e in estimates]
-        if estimates:
-            joints[ESTIMATE.name] = _series(estimates)
-    return RunBag(
-        stamps_ns=topics,
-        joints=joints,
-        odometry_stamps_ns=np.asarray(record.stamps_ns, dtype=np.int64),
-        odometry_s_m=np.array([step[1].s_m for step in steps], dtype=np.float64),
-        odometry_speed_m_s=np.array([step[1].speed_m_s for step in steps], dtype=np.float64),
-        diagnostics=[(stamps[-1], [run_status(record, record.samples)])],
-        custom_data={'vmv/scenario': scenario_to_yaml(scenario)},
-        message_counts={topic: len(values) for topic, values in topics.items()},
-    )
-
-
-def _recorded_run(scenario: Scenario, record: RunRecord, folder: Path) -> RunBag:
-    """Record the run into the folder's bag (as the nodes publish it) and read it back."""
-    estimator = streaming_estimator(scenario)
-    every = diagnostics_every(scenario)
-    recorder = BagRecorder(
-        bag_path(folder),
-        mcap_stem=scenario.name,
-        custom_data={'vmv/scenario': scenario_to_yaml(scenario)},
-    )
-    published = 0
-
-    def publish(estimates: list[Any]) -> None:
-        nonlocal published
-        for estimate in estimates:
-            recorder.write(ESTIMATE.name, joints_cdr(estimate_record(estimate)))
-        published += len(estimates)
-
-    recorder.open()
+    samples, stopped, records = scenario.simulate_chunks(chunk_samples(scenario))
+    run = _ChunkedRun(scenario, samples, stopped, folder if bag else None, live or bag)
+    spans = run.spans(records)
     try:
-        n = record.samples
-        for k in range(n):
-            measurement, odometry, state, truth = step_records(record, k)
-            stamp = measurement.stamp_ns
-            recorder.write(CLOCK.name, clock_cdr(stamp))
-            recorder.write(MEASUREMENT.name, joints_cdr(measurement))
-            recorder.write(ODOMETRY.name, odometry_cdr(odometry))
-            recorder.write(STATE.name, joints_cdr(state))
-            recorder.write(TRUTH.name, joints_cdr(truth))
-            if (k + 1) % every == 0 or k == n - 1:
-                statuses = [
-                    *health_statuses(record, max(0, k + 1 - every), k + 1),
-                    run_status(record, k + 1),
-                ]
-                recorder.write(DIAGNOSTICS.name, diagnostics_cdr(stamp, statuses))
-            publish(estimator.push(stamp, odometry.s_m, *measurement.positions))
-        publish(estimator.flush())
-        recorder.write(
-            DIAGNOSTICS.name,
-            diagnostics_cdr(
-                int(record.stamps_ns[-1]),
-                [estimator_status(scenario.estimator.method, estimator.delay_m, published)],
-            ),
+        report = write_span_report(
+            folder, scenario, spans, samples, stopped, run.losses(spans), plots=plots
         )
+    except Exception:
+        for _ in spans:  # the bag holds the whole run, scored or not
+            pass
+        raise
     finally:
-        recorder.close()
-    return read_run_bag(bag_path(folder))
+        spans.close()  # closes the bag whatever happened
+    return folder, report

@@ -8,8 +8,9 @@ import matplotlib
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt
 import numpy as np
+from numpy.typing import NDArray
 
-from bags import ESTIMATE, MEASUREMENT, TRUTH, RunBag
+from vmv.grid_span import GridSpan
 from vmv.scenario import Scenario
 
 __all__ = ['plot_run']
@@ -17,34 +18,31 @@ __all__ = ['plot_run']
 _COLOURS = {'pass': 'tab:green', 'fail': 'tab:red', 'no-signal': 'tab:gray'}
 
 
-def plot_run(folder: Path, bag: RunBag, scenario: Scenario, report: dict[str, Any]) -> list[str]:
-    """Write the figures into ``folder``; return their file names."""
+def plot_run(
+    folder: Path, span: GridSpan, scenario: Scenario, report: dict[str, Any]
+) -> list[str]:
+    """Write the figures into ``folder`` (along s: the samples of ``span``, the whole run or,
+    for a run of several sections, its last section and margin); return their file names."""
     speed = scenario.run.speed_m_s
     fig, axes = plt.subplots(2, 1, figsize=(11, 7))
-    curves: list[tuple[str, str, str, dict[str, Any]]] = [
-        (TRUTH.name, 'alignment', 'truth: alignment', dict(color='black', lw=1.6)),
+    s_m = speed * (np.arange(span.start, span.stop) * scenario.run.period_ns) * 1e-9
+    curves: list[tuple[NDArray[np.float64] | None, str, dict[str, Any]]] = [
+        (span.alignment_m, 'truth: alignment', dict(color='black', lw=1.6)),
+        (span.lateral_m, 'measured wheelset lateral (raw)', dict(color='tab:orange', lw=0.9)),
         (
-            MEASUREMENT.name,
-            'wheelset_1/lateral',
-            'measured wheelset lateral (raw)',
-            dict(color='tab:orange', lw=0.9),
-        ),
-        (
-            ESTIMATE.name,
-            'alignment',
+            None if span.published is None else span.published.alignment_m,
             f'estimate ({scenario.estimator.method})',
             dict(color='tab:blue', lw=1.0, ls='--'),
         ),
     ]
-    end_m = scenario.run.distance_m
-    zoom = (max(0.0, end_m / 2 - 30.0), min(end_m, end_m / 2 + 30.0))
-    for ax, window in zip(axes, ((0.0, end_m), zoom), strict=True):
-        for topic, joint, label, style in curves:
-            series = bag.joints.get(topic)
-            if series is not None and series.stamps_ns.size:
-                s_m = series.stamps_ns * 1e-9 * speed
+    start_m, end_m = (0.0, scenario.run.distance_m) if span.start == 0 else (s_m[0], s_m[-1])
+    middle = 0.5 * (start_m + end_m)
+    zoom = (max(start_m, middle - 30.0), min(end_m, middle + 30.0))
+    for ax, window in zip(axes, ((start_m, end_m), zoom), strict=True):
+        for values, label, style in curves:
+            if values is not None:
                 keep = (s_m >= window[0]) & (s_m <= window[1])
-                ax.plot(s_m[keep], series.position(joint)[keep] * 1e3, label=label, **style)
+                ax.plot(s_m[keep], values[keep] * 1e3, label=label, **style)
         ax.set_xlim(*window)
         ax.set_xlabel('distance s [m]')
         ax.set_ylabel('lateral [mm]')

@@ -2,7 +2,7 @@
 
 import json
 import math
-from dataclasses import fields, replace
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -20,37 +20,14 @@ from bags import (
     RunBag,
     Status,
 )
-from inverse.errors import EstimatorError
-from inverse.metrics import (
-    BANDS,
-    VerdictRule,
-    band_pass,
-    band_table,
-    section_std,
-    sinusoid_amplitude,
-)
-from inverse.trust import (
-    TrustRule,
-    nis_windows,
-    optimal_error_spectrum,
-    unexplained_fraction,
-    unobservable_fraction,
-    window_slices,
-)
-from inverse.wiener import modelled_noise
-from sim_core.response import classify_response
+from inverse.metrics import VerdictRule
+from inverse.trust import TrustRule
 from vmv.errors import PipelineError, VehicleStoppedError
-from vmv.estimators import (
-    METHOD_NAMES,
-    BatchEstimate,
-    alignment_response,
-    batch_estimate,
-    equivalent_wheelset,
-    model_description,
-    nis_health,
-)
+from vmv.estimators import BatchEstimate, equivalent_wheelset, model_description
+from vmv.grid_span import GridSpan, SpanBuffer, section_windows
 from vmv.messages import stop_status
 from vmv.scenario import Scenario
+from vmv.scoring import SectionScore, pooled_estimators, score_section
 
 __all__ = [
     'build_report',
@@ -58,10 +35,13 @@ __all__ = [
     'grid_values',
     'loss_summary',
     'report_markdown',
+    'report_of_spans',
     'run_samples',
+    'span_of_bag',
     'stop_of',
     'vehicle_speeds',
     'write_report',
+    'write_span_report',
 ]
 
 
@@ -93,8 +73,7 @@ def count_losses(bag: RunBag, scenario: Scenario) -> dict[str, LossReport]:
     reports = {}
     for topic in COUNTED_TOPICS:
         counter = LossCounter(first_ns=0, period_ns=run.period_ns, expected=samples)
-        for stamp in bag.stamps_ns.get(topic.name, []):
-            counter.add(stamp)
+        counter.add_many(bag.stamps_ns.get(topic.name, []))
         reports[topic.name] = counter.report()
     return reports
 
@@ -123,29 +102,6 @@ def grid_values(
     if not finite.any():
         return np.full(grid_ns.size, np.nan)
     return np.asarray(np.interp(grid_ns, stamps[finite], values[finite]), dtype=np.float64)
-
-
-def _whole_cycles(s_m: NDArray[np.float64], wavelength_m: float | None) -> NDArray[np.bool_]:
-    """The last whole number of forcing wavelengths of the record (all of it without forcing).
-
-    A sinusoid over a whole number of cycles has no spectral leakage, so a band that does not
-    contain the forcing wavelength really holds nothing and is reported as 'no-signal'.
-    """
-    if wavelength_m is None:
-        return np.ones(s_m.size, dtype=bool)
-    spacing = s_m[1] - s_m[0]
-    cycles = math.floor((s_m[-1] - s_m[0] + spacing) / wavelength_m)
-    if cycles < 1:
-        return np.ones(s_m.size, dtype=bool)
-    samples = round(cycles * wavelength_m / spacing)
-    keep = np.zeros(s_m.size, dtype=bool)
-    keep[s_m.size - samples :] = True
-    return keep
-
-
-#: Record the recomputed estimators see before the evaluated part: their start-up (filter
-#: convergence, FIR and padding edges) is over within it, so a long transient costs no estimation.
-_ESTIMATOR_MARGIN_M = 150.0
 
 
 def vehicle_speeds(scenario: Scenario) -> dict[str, float]:
@@ -181,338 +137,116 @@ def _published(bag: RunBag, grid_ns: NDArray[np.int64]) -> BatchEstimate | None:
     )
 
 
-def _padded(result: BatchEstimate, first: int) -> BatchEstimate:
-    """``result`` of the record from sample ``first`` on, with NaN before it."""
-    if first == 0:
-        return result
-
-    def pad(values: Any) -> Any:
-        if not isinstance(values, np.ndarray):
-            return values
-        return np.concatenate([np.full(first, np.nan), values])
-
-    return replace(result, **{f.name: pad(getattr(result, f.name)) for f in fields(result)})
-
-
-def _response(
-    forcing: tuple[str, float, float] | None,
-    wheelset: NDArray[np.float64],
-    alignment: NDArray[np.float64],
-    left: NDArray[np.float64],
-    spacing_m: float,
-) -> dict[str, Any]:
-    """The leading wheelset's response to a sinusoidal forcing (sim_core.response), after the
-    transient: relative to the centreline for an alignment, to the left rail for a gauge forcing
-    (seed 002's convention); null fields without a sinusoidal forcing or with too short a record.
-    """
-    empty: dict[str, Any] = {
-        'period_ratio': None,
-        'gain': None,
-        'phase_rad': None,
-        'chaotic': False,
-        'kind': None,
-    }
-    if forcing is None:
-        return empty
-    kind, wavelength, _ = forcing
-    cycles = math.floor((wheelset.size - 1) * spacing_m / wavelength)
-    description = {'forcing': kind, 'wavelength_m': wavelength, 'cycles': cycles}
-    if cycles < 2:
-        return empty | description | {'note': 'fewer than 2 forcing cycles after the transient'}
-    result = classify_response(
-        wheelset,
-        alignment if kind == 'alignment' else left,
-        spacing_m=spacing_m,
-        forcing_wavelength_m=wavelength,
-        rng=np.random.default_rng(0),
-        reference=alignment,
-        max_periods=min(_MAX_PERIODS, cycles // 2),
+def span_of_bag(bag: RunBag, grid_ns: NDArray[np.int64]) -> GridSpan:
+    """The bag's truth, measurement, state and live estimate on the grid (lost samples
+    interpolated)."""
+    return GridSpan(
+        start=0,
+        alignment_m=grid_values(bag, TRUTH.name, 'alignment', grid_ns),
+        gauge_m=grid_values(bag, TRUTH.name, 'gauge', grid_ns),
+        left_m=grid_values(bag, TRUTH.name, 'left', grid_ns),
+        level_m=grid_values(bag, TRUTH.name, 'level', grid_ns),
+        lateral_m=grid_values(bag, MEASUREMENT.name, 'wheelset_1/lateral', grid_ns),
+        yaw_rad=grid_values(bag, MEASUREMENT.name, 'wheelset_1/yaw', grid_ns),
+        vertical_m=grid_values(bag, MEASUREMENT.name, 'wheelset_1/vertical', grid_ns),
+        state_lateral_m=grid_values(bag, STATE.name, 'wheelset_1/lateral', grid_ns),
+        published=_published(bag, grid_ns),
     )
-    return description | {
-        'kind': result.kind,
-        'period_ratio': result.period_ratio,
-        'forcing_periods': result.forcing_periods,
-        'oscillations': result.oscillations,
-        'gain': result.gain,
-        'phase_rad': result.phase_rad,
-        'amplitude_m': result.amplitude_m,
-        'offset_m': result.offset_m,
-        'chaos_k': None if math.isnan(result.chaos_k) else result.chaos_k,
-        'chaotic': result.chaotic,
-        'periodicity_error': result.periodicity_error,
-    }
-
-
-#: Longest repetition of the motion looked for, in forcing periods (seed 002 reports up to 8:3).
-_MAX_PERIODS = 12
-
-
-def _forcing(scenario: Scenario) -> tuple[str, float, float] | None:
-    if scenario.track_model != 'sinusoidal':
-        return None
-    track = scenario.track
-    if track.alignment_amplitude_m > 0:
-        return 'alignment', track.alignment_wavelength_m, track.alignment_amplitude_m
-    if track.gauge_amplitude_m > 0:
-        return 'gauge', track.gauge_wavelength_m, track.gauge_amplitude_m
-    return None
-
-
-def _bands(
-    truth: NDArray[np.float64], estimate: NDArray[np.float64], spacing_m: float, rule: VerdictRule
-) -> dict[str, Any]:
-    return band_table(truth, estimate, spacing_m, BANDS, rule)
-
-
-def _unobserved_bands(
-    truth: NDArray[np.float64], spacing_m: float, rule: VerdictRule
-) -> dict[str, Any]:
-    """Bands of a quantity the method does not estimate: 'fail' wherever the truth has signal."""
-    reference = float(np.sqrt(np.mean(band_pass(truth, spacing_m, 3.0, 70.0) ** 2)))
-    bands = {}
-    for name, (short, long) in BANDS.items():
-        rms = float(np.sqrt(np.mean(band_pass(truth, spacing_m, short, long) ** 2)))
-        silent = rms < max(rule.no_signal_fraction * reference, rule.no_signal_floor_m)
-        bands[name] = {
-            'rms_error_m': None,
-            'nrmse': None,
-            'correlation': None,
-            'gain': None,
-            'phase_rad': None,
-            'coherence': None,
-            'truth_rms_m': rms,
-            'verdict': 'no-signal' if silent else 'fail',
-        }
-    return bands
-
-
-def _unavailable(
-    source: str,
-    reason: str,
-    alignment: NDArray[np.float64],
-    gauge: NDArray[np.float64],
-    level: NDArray[np.float64],
-    spacing: float,
-) -> dict[str, Any]:
-    """The entry of a method that cannot model this run (e.g. a linear model above its critical
-    speed): its reason, and every band 'fail' wherever the truth has signal."""
-    rule = VerdictRule()
-    return {
-        'source': source,
-        'unavailable': reason,
-        'alignment': {'bands': _unobserved_bands(alignment, spacing, rule)},
-        'gauge': {'observable': False, 'bands': _unobserved_bands(gauge, spacing, rule)},
-        'level': {'observable': False, 'bands': _unobserved_bands(level, spacing, rule)},
-    }
 
 
 def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport]) -> dict[str, Any]:
     """Metrics and verdicts of a run (the report.json keys of DESIGN.md and more)."""
-    run = scenario.run
     samples = run_samples(bag, scenario)
-    grid = np.arange(samples, dtype=np.int64) * run.period_ns
+    grid = np.arange(samples, dtype=np.int64) * scenario.run.period_ns
+    report, _ = report_of_spans(
+        scenario, iter([span_of_bag(bag, grid)]), samples, stop_of(bag), lambda: losses
+    )
+    return report
+
+
+def report_of_spans(
+    scenario: Scenario,
+    spans: Iterator[GridSpan],
+    samples: int,
+    stopped: str,
+    losses: Callable[[], dict[str, LossReport]],
+) -> tuple[dict[str, Any], GridSpan]:
+    """The report of a run of ``samples`` samples delivered as consecutive spans (consumed
+    section by section, so only a section and its margins are held at a time), and the window
+    of its last section (for the figures). ``stopped``: why the vehicle stopped early ('');
+    ``losses`` gives the loss counts once every span is scored."""
+    run = scenario.run
     spacing = run.speed_m_s * run.period_ns * 1e-9
-    s_m = np.asarray(run.speed_m_s * grid * 1e-9, dtype=np.float64)
     start_m = max(scenario.track_input().run_in_m, run.speed_m_s * scenario.comparator.transient_s)
-    steady = s_m >= start_m
-    if steady.sum() < 256:
-        stop = stop_of(bag)
-        raise (VehicleStoppedError if stop else PipelineError)(
-            (f'the vehicle stopped before the evaluation could start ({stop}): ' if stop else '')
-            + f'the run has {steady.sum()} samples after the run-in and the transient (from '
+    s_m = run.speed_m_s * (np.arange(samples, dtype=np.int64) * run.period_ns) * 1e-9
+    steady_first = int(np.searchsorted(s_m, start_m))
+    del s_m
+    steady = samples - steady_first
+    if steady < 256:
+        raise (VehicleStoppedError if stopped else PipelineError)(
+            (
+                f'the vehicle stopped before the evaluation could start ({stopped}): '
+                if stopped
+                else ''
+            )
+            + f'the run has {steady} samples after the run-in and the transient (from '
             f'{start_m:g} m); need 256 for band metrics'
         )
-    # the recomputed estimators see the record from a margin before the evaluation on
-    first = max(0, int(np.argmax(steady)) - round(_ESTIMATOR_MARGIN_M / spacing))
-    alignment = grid_values(bag, TRUTH.name, 'alignment', grid)[steady]
-    gauge = grid_values(bag, TRUTH.name, 'gauge', grid)[steady]
-    lateral = grid_values(bag, MEASUREMENT.name, 'wheelset_1/lateral', grid)
-    yaw = grid_values(bag, MEASUREMENT.name, 'wheelset_1/yaw', grid)
-    vertical = grid_values(bag, MEASUREMENT.name, 'wheelset_1/vertical', grid)
-    level = grid_values(bag, TRUTH.name, 'level', grid)[steady]
-    rule = VerdictRule()
-    live = scenario.estimator.method
-    published = _published(bag, grid)
-    track = scenario.track
-    forcing = _forcing(scenario)
-    cycles = {
-        channel: _whole_cycles(
-            s_m[steady], wavelength if forcing is not None and amplitude > 0 else None
-        )
-        for channel, wavelength, amplitude in (
-            ('alignment', track.alignment_wavelength_m, track.alignment_amplitude_m),
-            ('gauge', track.gauge_wavelength_m, track.gauge_amplitude_m),
-            ('level', track.level_wavelength_m, track.level_amplitude_m),
-        )
-    }
-    estimators: dict[str, Any] = {}
-    results: dict[str, BatchEstimate] = {}
-    for method in sorted(METHOD_NAMES, key=lambda m: m != live):
-        if method == live and published is not None:
-            result, source = published, ESTIMATE.name
-        else:
-            source = f'recomputed from {MEASUREMENT.name}'
-            try:
-                result = _padded(
-                    batch_estimate(
-                        scenario, method, lateral[first:], yaw[first:], vertical[first:]
-                    ),
-                    first,
-                )
-            except EstimatorError as error:  # this method cannot model this run: say so
-                estimators[method] = _unavailable(
-                    source,
-                    str(error),
-                    alignment[cycles['alignment']],
-                    gauge[cycles['gauge']],
-                    level[cycles['level']],
-                    spacing,
-                )
-                continue
-        results[method] = result
-        alignment_estimate, level_estimate = result.alignment_m[steady], result.level_m[steady]
-        entry: dict[str, Any] = {
-            'source': source,
-            'alignment': {
-                'bands': _bands(
-                    alignment[cycles['alignment']],
-                    alignment_estimate[cycles['alignment']],
-                    spacing,
-                    rule,
-                )
-            },
-            'gauge': {
-                'observable': False,
-                'bands': _unobserved_bands(gauge[cycles['gauge']], spacing, rule),
-            },
-            'level': {
-                'observable': True,
-                'bands': _bands(
-                    level[cycles['level']], level_estimate[cycles['level']], spacing, rule
-                ),
-            },
-        }
-        if alignment.size * spacing >= 200.0:
-            entry['alignment']['sections_200m'] = section_std(
-                alignment, alignment_estimate, spacing
-            )
-        if result.alignment_std_m is not None:
-            # how often the truth lies within ±2σ of the estimate (0.95 when σ is honest)
-            inside = np.abs(alignment_estimate - alignment) <= 2 * result.alignment_std_m[steady]
-            entry['alignment']['within_2_sigma'] = float(np.mean(inside))
-        if result.nis is not None:
-            entry['health'] = nis_health(result.nis[steady])
-        for channel, truth, estimate, wavelength, amplitude in (
-            (
-                'alignment',
-                alignment,
-                alignment_estimate,
-                track.alignment_wavelength_m,
-                track.alignment_amplitude_m,
-            ),
-            ('level', level, level_estimate, track.level_wavelength_m, track.level_amplitude_m),
-        ):
-            if amplitude > 0 and forcing is not None:
-                ratio = sinusoid_amplitude(estimate, s_m[steady], wavelength) / sinusoid_amplitude(
-                    truth, s_m[steady], wavelength
-                )
-                entry[channel]['forcing'] = {
-                    'wavelength_m': wavelength,
-                    'amplitude_ratio': abs(ratio),
-                    'phase_rad': math.atan2(ratio.imag, ratio.real),
-                }
-        estimators[method] = entry
-    full = results['kalman_full'].nis if 'kalman_full' in results else None
-    windows = trust_windows(
-        scenario,
-        {method: result.alignment_m[steady] for method, result in results.items()},
-        None if full is None else full[steady],
-        s_m[steady],
-        lateral[steady],
-        yaw[steady],
-        alignment,
-    )
-    for method, entries in windows.items():
-        estimators[method]['alignment']['windows'] = entries
-    for entry in estimators.values():
-        entry['alignment'].setdefault('windows', [])
-    response = _response(
-        forcing,
-        grid_values(bag, STATE.name, 'wheelset_1/lateral', grid)[steady],
-        alignment,
-        grid_values(bag, TRUTH.name, 'left', grid)[steady],
-        spacing,
-    )
-    return {
+    sections = section_windows(samples, steady_first, spacing, scenario.comparator.section_m)
+    buffer = SpanBuffer()
+    scores: list[SectionScore] = []
+    window: GridSpan | None = None
+    for index, section in enumerate(sections):
+        while buffer.stop < section.window_stop:
+            buffer.append(next(spans))
+        window = buffer.take(section.window_first, section.window_stop)
+        scores.append(score_section(scenario, window, section))
+        if index + 1 < len(sections):
+            buffer.trim(sections[index + 1].window_first)
+    assert window is not None
+    report = {
         'scenario': scenario.name,
         'speed_m_s': run.speed_m_s,
-        'distance_m': float(s_m[-1]),
+        'distance_m': float(run.speed_m_s * ((samples - 1) * run.period_ns) * 1e-9),
         'spacing_m': spacing,
         'samples': samples,
         'planned_samples': run.samples,
-        'stopped': stop_of(bag),
-        **loss_summary(losses),
-        'evaluated_from_m': float(s_m[steady][0]),
+        'stopped': stopped,
+        **loss_summary(losses()),
+        'evaluated_from_m': float(run.speed_m_s * (steady_first * run.period_ns) * 1e-9),
         'vehicle_model': scenario.vehicle_model,
         'estimator_model': model_description(scenario),
         **vehicle_speeds(scenario),
-        'response': response,
-        'estimators': estimators,
-        'verdict_rule': rule.describe(),
+        'response': scores[-1].response,
+        'estimators': scores[0].estimators if len(scores) == 1 else pooled_estimators(scores),
+        'verdict_rule': VerdictRule().describe(),
         'trust_rule': TrustRule().describe(),
     }
+    if len(scores) > 1:
+        report['section_m'] = scenario.comparator.section_m
+        report['sections'] = [_section_summary(score) for score in scores]
+    return report, window
 
 
-def trust_windows(
-    scenario: Scenario,
-    estimates: dict[str, NDArray[np.float64]],
-    full_nis: NDArray[np.float64] | None,
-    s_m: NDArray[np.float64],
-    lateral: NDArray[np.float64],
-    yaw: NDArray[np.float64],
-    truth: NDArray[np.float64] | None = None,
-) -> dict[str, list[dict[str, Any]]]:
-    """Per method, the 200 m windows of the evaluated record (every array (n,) on its grid
-    ``s_m``) with the truth-free trust flag and its indicators (inverse/trust.py), and the
-    truth-based D1 verdict of the window when ``truth`` is given ('verdict': None without)."""
-    trust = TrustRule()
-    spacing = float(s_m[1] - s_m[0])
-    windows = window_slices(s_m.size, spacing, trust.window_m)
-    if not windows:
-        return {method: [] for method in estimates}
-    nis = nis_windows(full_nis, windows) if full_nis is not None else np.full(len(windows), np.nan)
-    omega = np.asarray(2.0 * math.pi * np.fft.rfftfreq(s_m.size, spacing), dtype=np.float64)
-    response = alignment_response(scenario, omega)
-    spectrum = optimal_error_spectrum(response, omega, modelled_noise(scenario.sensor), spacing)
-    rule = VerdictRule()
-    out = {}
-    for method, estimate in estimates.items():
-        unexplained = unexplained_fraction(estimate, lateral, yaw, response, spacing, windows)
-        unobservable = unobservable_fraction(estimate, spectrum, spacing, windows)
-        entries = []
-        for window, nis_mean, fraction, hidden in zip(
-            windows, nis, unexplained, unobservable, strict=True
-        ):
-            verdict = (
-                None
-                if truth is None
-                else band_table(
-                    truth[window], estimate[window], spacing, {'D1': BANDS['D1']}, rule
-                )['D1']['verdict']
-            )
-            entries.append(
-                {
-                    'start_m': float(s_m[window.start]),
-                    'end_m': float(s_m[window.stop - 1] + spacing),
-                    'trusted': trust.trusted(float(nis_mean), float(fraction), float(hidden)),
-                    'verdict': verdict,
-                    'nis_mean': None if math.isnan(nis_mean) else float(nis_mean),
-                    'unexplained': float(fraction),
-                    'unobservable': float(hidden),
+def _section_summary(score: SectionScore) -> dict[str, Any]:
+    """A section's own figures in report.json: its span, response and band metrics."""
+    return {
+        'start_m': score.start_m,
+        'end_m': score.end_m,
+        'response': score.response,
+        'estimators': {
+            method: {
+                channel: {
+                    key: value
+                    for key, value in entry[channel].items()
+                    if key in ('bands', 'forcing', 'within_2_sigma')
                 }
-            )
-        out[method] = entries
-    return out
+                for channel in ('alignment', 'level')
+            }
+            | ({'unavailable': entry['unavailable']} if 'unavailable' in entry else {})
+            for method, entry in score.estimators.items()
+        },
+    }
 
 
 def _who_stopped(reason: str) -> str:
@@ -608,28 +342,55 @@ def write_report(
     extra: dict[str, Any] | None = None,
     plots: bool = True,
 ) -> dict[str, Any]:
+    """Write report.json, the plots and report.md of a recorded run into its folder; return
+    the report (:func:`write_span_report` of the bag's arrays)."""
+    samples = run_samples(bag, scenario)
+    grid = np.arange(samples, dtype=np.int64) * scenario.run.period_ns
+    return write_span_report(
+        folder,
+        scenario,
+        iter([span_of_bag(bag, grid)]),
+        samples,
+        stop_of(bag),
+        lambda: losses,
+        extra,
+        plots,
+    )
+
+
+def write_span_report(
+    folder: Path,
+    scenario: Scenario,
+    spans: Iterator[GridSpan],
+    samples: int,
+    stopped: str,
+    losses: Callable[[], dict[str, LossReport]],
+    extra: dict[str, Any] | None = None,
+    plots: bool = True,
+) -> dict[str, Any]:
     """Write report.json, the plots and report.md into the run folder; return the report.
 
+    The run's ``samples`` samples come as consecutive ``spans`` (:func:`report_of_spans`);
     ``extra`` adds keys measured by the caller (the live comparator's throughput); ``plots``
     False skips the figures (parameter studies). A run whose vehicle stopped before it could be
     scored still gets a report.json and report.md saying where and why, then the error is raised.
     """
     try:
-        report = build_report(bag, scenario, losses) | (extra or {})
+        report, window = report_of_spans(scenario, spans, samples, stopped, losses)
+        report |= extra or {}
     except VehicleStoppedError as error:
-        stopped = {
+        summary = {
             'scenario': scenario.name,
-            'samples': run_samples(bag, scenario),
+            'samples': samples,
             'planned_samples': scenario.run.samples,
-            'stopped': stop_of(bag),
+            'stopped': stopped,
             'error': str(error),
-            **loss_summary(losses),
+            **loss_summary(losses()),
         }
-        (folder / 'report.json').write_text(json.dumps(stopped, indent=2) + '\n')
+        (folder / 'report.json').write_text(json.dumps(summary, indent=2) + '\n')
         (folder / 'report.md').write_text(
-            f'# vmv run `{scenario.name}`\n\n**{_who_stopped(stopped["stopped"])} before the '
-            f'run could be scored** ({stopped["samples"]} of {stopped["planned_samples"]} '
-            f'samples): {stopped["stopped"]}.\n'
+            f'# vmv run `{scenario.name}`\n\n**{_who_stopped(stopped)} before the '
+            f'run could be scored** ({samples} of {scenario.run.samples} samples): {stopped}.\n'
         )
         raise
     (folder / 'report.json').write_text(json.dumps(report, indent=2, allow_nan=True) + '\n')
@@ -640,6 +401,6 @@ def write_report(
         except ImportError:  # matplotlib is the optional 'plot' extra
             pass
         else:
-            figures = plot_run(folder, bag, scenario, report)
+            figures = plot_run(folder, window, scenario, report)
     (folder / 'report.md').write_text(report_markdown(report, figures))
     return report

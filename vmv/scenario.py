@@ -10,6 +10,7 @@ non-physical values are rejected here, before anything starts.
 import dataclasses
 import math
 import re
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -25,6 +26,7 @@ from sim_core import (
     SinusoidalTrack,
     VerticalWheelset,
     simulate_run,
+    simulate_run_chunks,
 )
 from sim_core.full_car import FullCarParams
 from sim_core.half_car import HalfCarParams
@@ -111,6 +113,7 @@ class ComparatorParams:
     output_dir: str = 'runs'
     idle_timeout_s: float = 10.0
     transient_s: float = 0.0
+    section_m: float = 10000.0
 
     def __post_init__(self) -> None:
         if not self.output_dir:
@@ -121,6 +124,8 @@ class ComparatorParams:
             )
         if not (math.isfinite(self.transient_s) and self.transient_s >= 0):
             raise ScenarioError(f'comparator.transient_s must be >= 0, got {self.transient_s!r}')
+        if not (math.isfinite(self.section_m) and self.section_m >= 500.0):
+            raise ScenarioError(f'comparator.section_m must be >= 500 m, got {self.section_m!r}')
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -198,6 +203,8 @@ _DESCRIPTIONS = {
     'finalises the run with whatever is missing counted as dropped [s]',
     'comparator.transient_s': 'simulated time left out of the evaluation (transient) [s]; the '
     'evaluation also starts after the track run-in',
+    'comparator.section_m': 'length of the sections a report is computed over [m]: a longer '
+    'run (from 1.5 sections) gets its metrics per section and pooled over all',
 }
 
 
@@ -231,6 +238,7 @@ _RANGES: dict[str, tuple[float, float]] = {
     'estimator.model_friction_error': (-0.9, 10.0),
     'estimator.model_mass_error': (-0.9, 10.0),
     'comparator.transient_s': (0.0, 1e5),
+    'comparator.section_m': (500.0, 1e7),
 }
 
 
@@ -347,6 +355,28 @@ class Scenario:
         return simulate_run(
             self.run, self.track_input(), self.vehicle, self.sensor, self.vertical_wheelset()
         )
+
+    def simulate_chunks(self, chunk_samples: int) -> tuple[int, str, Iterator[RunRecord]]:
+        """The run's samples, why it stopped early ('' if it did not) and its record in
+        consecutive chunks of ``chunk_samples`` samples, the same numbers as :meth:`simulate`:
+        the linear wheelset is simulated chunk by chunk (the memory of one chunk), the other
+        vehicles as a whole and handed out in chunks."""
+        if self.vehicle_model in ('half_car', 'full_car', 'nonlinear_wheelset'):
+            record = self.simulate()
+            parts = (
+                record.take(first, min(record.samples, first + chunk_samples))
+                for first in range(0, record.samples, chunk_samples)
+            )
+            return record.samples, record.stopped, parts
+        chunks = simulate_run_chunks(
+            self.run,
+            self.track_input(),
+            self.vehicle,
+            self.sensor,
+            self.vertical_wheelset(),
+            chunk_samples,
+        )
+        return self.run.samples, '', chunks
 
     def track_input(self) -> TrackModel:
         """The track the vehicle runs over (``track_model`` selects the section)."""

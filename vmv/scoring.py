@@ -1,0 +1,434 @@
+"""The estimators of a run scored against the truth, section by section, and pooled.
+
+A report is computed over sections of the evaluated record (``comparator.section_m`` each,
+:func:`vmv.grid_span.section_windows`): every recomputed estimator runs over its section with a
+margin either side, and every metric of DESIGN.md is computed per section as it always was for
+a whole run. A run shorter than 1.5 sections is one section, whose numbers are the report's. For
+a longer run the report's overall figures pool the sections: each band's RMS, NRMSE and
+correlation from the sums of squares and products of the sections' band-passed signals, its gain,
+phase and coherence from the Welch spectra averaged over all the sections' segments
+(:class:`inverse.metrics.BandSums`), ±2σ coverage and the NIS test over every evaluated sample,
+the amplitude ratio at the forcing wavelength from the sections' fitted amplitudes (weighted by
+their samples), the 200 m indicators and trust windows of all sections in a row, and the
+response of the last section (the end of the run, where any transient is longest past).
+"""
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from bags import ESTIMATE, MEASUREMENT
+from inverse.errors import EstimatorError
+from inverse.metrics import (
+    BANDS,
+    BandSums,
+    VerdictRule,
+    band_entry,
+    band_pass,
+    band_sums,
+    band_table,
+    section_std,
+    sinusoid_amplitude,
+)
+from inverse.trust import (
+    TrustRule,
+    nis_windows,
+    optimal_error_spectrum,
+    unexplained_fraction,
+    unobservable_fraction,
+    window_slices,
+)
+from inverse.wiener import modelled_noise
+from sim_core.response import classify_response
+from vmv.estimators import (
+    METHOD_NAMES,
+    BatchEstimate,
+    alignment_response,
+    batch_estimate,
+    nis_health,
+)
+from vmv.grid_span import GridSpan, Section
+from vmv.scenario import Scenario
+
+__all__ = ['SectionScore', 'pooled_estimators', 'score_section', 'trust_windows']
+
+_CHANNELS = ('alignment', 'gauge', 'level')
+
+
+def _whole_cycles(s_m: NDArray[np.float64], wavelength_m: float | None) -> NDArray[np.bool_]:
+    """The last whole number of forcing wavelengths of the record (all of it without forcing).
+
+    A sinusoid over a whole number of cycles has no spectral leakage, so a band that does not
+    contain the forcing wavelength really holds nothing and is reported as 'no-signal'.
+    """
+    if wavelength_m is None:
+        return np.ones(s_m.size, dtype=bool)
+    spacing = s_m[1] - s_m[0]
+    cycles = math.floor((s_m[-1] - s_m[0] + spacing) / wavelength_m)
+    if cycles < 1:
+        return np.ones(s_m.size, dtype=bool)
+    samples = round(cycles * wavelength_m / spacing)
+    keep = np.zeros(s_m.size, dtype=bool)
+    keep[s_m.size - samples :] = True
+    return keep
+
+
+def _response(
+    forcing: tuple[str, float, float] | None,
+    wheelset: NDArray[np.float64],
+    alignment: NDArray[np.float64],
+    left: NDArray[np.float64],
+    spacing_m: float,
+) -> dict[str, Any]:
+    """The leading wheelset's response to a sinusoidal forcing (sim_core.response), after the
+    transient: relative to the centreline for an alignment, to the left rail for a gauge forcing
+    (seed 002's convention); null fields without a sinusoidal forcing or with too short a record.
+    """
+    empty: dict[str, Any] = {
+        'period_ratio': None,
+        'gain': None,
+        'phase_rad': None,
+        'chaotic': False,
+        'kind': None,
+    }
+    if forcing is None:
+        return empty
+    kind, wavelength, _ = forcing
+    cycles = math.floor((wheelset.size - 1) * spacing_m / wavelength)
+    description = {'forcing': kind, 'wavelength_m': wavelength, 'cycles': cycles}
+    if cycles < 2:
+        return empty | description | {'note': 'fewer than 2 forcing cycles after the transient'}
+    result = classify_response(
+        wheelset,
+        alignment if kind == 'alignment' else left,
+        spacing_m=spacing_m,
+        forcing_wavelength_m=wavelength,
+        rng=np.random.default_rng(0),
+        reference=alignment,
+        max_periods=min(_MAX_PERIODS, cycles // 2),
+    )
+    return description | {
+        'kind': result.kind,
+        'period_ratio': result.period_ratio,
+        'forcing_periods': result.forcing_periods,
+        'oscillations': result.oscillations,
+        'gain': result.gain,
+        'phase_rad': result.phase_rad,
+        'amplitude_m': result.amplitude_m,
+        'offset_m': result.offset_m,
+        'chaos_k': None if math.isnan(result.chaos_k) else result.chaos_k,
+        'chaotic': result.chaotic,
+        'periodicity_error': result.periodicity_error,
+    }
+
+
+#: Longest repetition of the motion looked for, in forcing periods (seed 002 reports up to 8:3).
+_MAX_PERIODS = 12
+
+
+def _forcing(scenario: Scenario) -> tuple[str, float, float] | None:
+    if scenario.track_model != 'sinusoidal':
+        return None
+    track = scenario.track
+    if track.alignment_amplitude_m > 0:
+        return 'alignment', track.alignment_wavelength_m, track.alignment_amplitude_m
+    if track.gauge_amplitude_m > 0:
+        return 'gauge', track.gauge_wavelength_m, track.gauge_amplitude_m
+    return None
+
+
+def trust_windows(
+    scenario: Scenario,
+    estimates: dict[str, NDArray[np.float64]],
+    full_nis: NDArray[np.float64] | None,
+    s_m: NDArray[np.float64],
+    lateral: NDArray[np.float64],
+    yaw: NDArray[np.float64],
+    truth: NDArray[np.float64] | None = None,
+) -> dict[str, list[dict[str, Any]]]:
+    """Per method, the 200 m windows of the evaluated record (every array (n,) on its grid
+    ``s_m``) with the truth-free trust flag and its indicators (inverse/trust.py), and the
+    truth-based D1 verdict of the window when ``truth`` is given ('verdict': None without)."""
+    trust = TrustRule()
+    spacing = float(s_m[1] - s_m[0])
+    windows = window_slices(s_m.size, spacing, trust.window_m)
+    if not windows:
+        return {method: [] for method in estimates}
+    nis = nis_windows(full_nis, windows) if full_nis is not None else np.full(len(windows), np.nan)
+    omega = np.asarray(2.0 * math.pi * np.fft.rfftfreq(s_m.size, spacing), dtype=np.float64)
+    response = alignment_response(scenario, omega)
+    spectrum = optimal_error_spectrum(response, omega, modelled_noise(scenario.sensor), spacing)
+    rule = VerdictRule()
+    out = {}
+    for method, estimate in estimates.items():
+        unexplained = unexplained_fraction(estimate, lateral, yaw, response, spacing, windows)
+        unobservable = unobservable_fraction(estimate, spectrum, spacing, windows)
+        entries = []
+        for window, nis_mean, fraction, hidden in zip(
+            windows, nis, unexplained, unobservable, strict=True
+        ):
+            verdict = (
+                None
+                if truth is None
+                else band_table(
+                    truth[window], estimate[window], spacing, {'D1': BANDS['D1']}, rule
+                )['D1']['verdict']
+            )
+            entries.append(
+                {
+                    'start_m': float(s_m[window.start]),
+                    'end_m': float(s_m[window.stop - 1] + spacing),
+                    'trusted': trust.trusted(float(nis_mean), float(fraction), float(hidden)),
+                    'verdict': verdict,
+                    'nis_mean': None if math.isnan(nis_mean) else float(nis_mean),
+                    'unexplained': float(fraction),
+                    'unobservable': float(hidden),
+                }
+            )
+        out[method] = entries
+    return out
+
+
+def _truth_sums(truth: NDArray[np.float64], spacing_m: float) -> dict[str, BandSums]:
+    """Band sums of a quantity without an estimate: only the truth's (n, Σ band², reference)."""
+    reference_sq = float(np.sum(band_pass(truth, spacing_m, 3.0, 70.0) ** 2))
+    return {
+        name: BandSums(
+            n=truth.size,
+            truth_sum=0.0,
+            truth_sq=float(np.sum(band_pass(truth, spacing_m, short, long) ** 2)),
+            estimate_sum=0.0,
+            estimate_sq=0.0,
+            cross=0.0,
+            error_sq=0.0,
+            segments=0,
+            sxy=0j,
+            sxx=0.0,
+            syy=0.0,
+            reference_n=truth.size,
+            reference_sq=reference_sq,
+        )
+        for name, (short, long) in BANDS.items()
+    }
+
+
+def _unobserved_entry(sums: BandSums, rule: VerdictRule) -> dict[str, Any]:
+    """A band of a quantity the method does not estimate: 'fail' wherever the truth has signal."""
+    rms = math.sqrt(sums.truth_sq / sums.n)
+    reference = math.sqrt(sums.reference_sq / sums.reference_n)
+    silent = rms < max(rule.no_signal_fraction * reference, rule.no_signal_floor_m)
+    return {
+        'rms_error_m': None,
+        'nrmse': None,
+        'correlation': None,
+        'gain': None,
+        'phase_rad': None,
+        'coherence': None,
+        'truth_rms_m': rms,
+        'verdict': 'no-signal' if silent else 'fail',
+    }
+
+
+@dataclass(slots=True)
+class SectionScore:
+    """The report entries of one section and what the overall figures pool from it."""
+
+    estimators: dict[str, Any]
+    response: dict[str, Any]
+    start_m: float
+    end_m: float
+    #: (method, channel) -> band -> sums; 'observed' says whether the channel was estimated
+    sums: dict[tuple[str, str], dict[str, BandSums]] = field(default_factory=dict)
+    observed: dict[tuple[str, str], bool] = field(default_factory=dict)
+    #: method -> (samples within ±2σ, samples)
+    within: dict[str, tuple[int, int]] = field(default_factory=dict)
+    #: method -> finite NIS of the evaluated samples
+    nis: dict[str, NDArray[np.float64]] = field(default_factory=dict)
+    #: (method, channel) -> (Σ w X_estimate, Σ w X_truth) at the forcing wavelength
+    forcing: dict[tuple[str, str], tuple[complex, complex]] = field(default_factory=dict)
+
+
+def score_section(scenario: Scenario, window: GridSpan, section: Section) -> SectionScore:
+    """Every estimator of ``scenario`` scored on one section; ``window`` holds the samples its
+    estimators see (``section.window_first`` … ``section.window_stop - 1``)."""
+    run = scenario.run
+    spacing = run.speed_m_s * run.period_ns * 1e-9
+    index = np.arange(window.start, window.stop)
+    s_window = np.asarray(run.speed_m_s * (index * run.period_ns) * 1e-9, dtype=np.float64)
+    steady = (index >= section.first) & (index < section.stop)
+    s_m = s_window[steady]
+    alignment, gauge, level = (
+        window.alignment_m[steady],
+        window.gauge_m[steady],
+        window.level_m[steady],
+    )
+    rule = VerdictRule()
+    live = scenario.estimator.method
+    track = scenario.track
+    forcing = _forcing(scenario)
+    cycles = {
+        channel: _whole_cycles(s_m, wavelength if forcing is not None and amplitude > 0 else None)
+        for channel, wavelength, amplitude in (
+            ('alignment', track.alignment_wavelength_m, track.alignment_amplitude_m),
+            ('gauge', track.gauge_wavelength_m, track.gauge_amplitude_m),
+            ('level', track.level_wavelength_m, track.level_amplitude_m),
+        )
+    }
+    truths = {'alignment': alignment, 'gauge': gauge, 'level': level}
+    score = SectionScore(
+        estimators={},
+        response={},
+        start_m=float(s_m[0]),
+        end_m=float(s_m[-1] + spacing),
+    )
+    results: dict[str, BatchEstimate] = {}
+    for method in sorted(METHOD_NAMES, key=lambda m: m != live):
+        if method == live and window.published is not None:
+            result, source = window.published, ESTIMATE.name
+        else:
+            source = f'recomputed from {MEASUREMENT.name}'
+            try:
+                result = batch_estimate(
+                    scenario, method, window.lateral_m, window.yaw_rad, window.vertical_m
+                )
+            except EstimatorError as error:  # this method cannot model this run: say so
+                entry: dict[str, Any] = {'source': source, 'unavailable': str(error)}
+                for channel in _CHANNELS:
+                    sums = _truth_sums(truths[channel][cycles[channel]], spacing)
+                    score.sums[method, channel], score.observed[method, channel] = sums, False
+                    entry[channel] = {
+                        'bands': {b: _unobserved_entry(s, rule) for b, s in sums.items()}
+                    }
+                    if channel != 'alignment':
+                        entry[channel] = {'observable': False} | entry[channel]
+                score.estimators[method] = entry
+                continue
+        results[method] = result
+        estimates = {'alignment': result.alignment_m[steady], 'level': result.level_m[steady]}
+        entry = {'source': source}
+        for channel in _CHANNELS:
+            keep = cycles[channel]
+            if channel == 'gauge':
+                sums = _truth_sums(gauge[keep], spacing)
+                bands = {b: _unobserved_entry(s, rule) for b, s in sums.items()}
+            else:
+                sums = band_sums(truths[channel][keep], estimates[channel][keep], spacing, BANDS)
+                bands = {b: band_entry(s, rule) for b, s in sums.items()}
+            score.sums[method, channel] = sums
+            score.observed[method, channel] = channel != 'gauge'
+            entry[channel] = {'bands': bands}
+            if channel != 'alignment':
+                entry[channel] = {'observable': channel == 'level'} | entry[channel]
+        alignment_estimate = estimates['alignment']
+        if alignment.size * spacing >= 200.0:
+            entry['alignment']['sections_200m'] = section_std(
+                alignment, alignment_estimate, spacing
+            )
+        if result.alignment_std_m is not None:
+            # how often the truth lies within ±2σ of the estimate (0.95 when σ is honest)
+            inside = np.abs(alignment_estimate - alignment) <= 2 * result.alignment_std_m[steady]
+            entry['alignment']['within_2_sigma'] = float(np.mean(inside))
+            score.within[method] = (int(np.count_nonzero(inside)), int(inside.size))
+        if result.nis is not None:
+            nis = result.nis[steady]
+            entry['health'] = nis_health(nis)
+            score.nis[method] = nis[np.isfinite(nis)]
+        for channel, wavelength, amplitude in (
+            ('alignment', track.alignment_wavelength_m, track.alignment_amplitude_m),
+            ('level', track.level_wavelength_m, track.level_amplitude_m),
+        ):
+            if amplitude > 0 and forcing is not None:
+                estimated = sinusoid_amplitude(estimates[channel], s_m, wavelength)
+                true = sinusoid_amplitude(truths[channel], s_m, wavelength)
+                ratio = estimated / true
+                entry[channel]['forcing'] = {
+                    'wavelength_m': wavelength,
+                    'amplitude_ratio': abs(ratio),
+                    'phase_rad': math.atan2(ratio.imag, ratio.real),
+                }
+                score.forcing[method, channel] = (estimated * s_m.size, true * s_m.size)
+        score.estimators[method] = entry
+    full = results['kalman_full'].nis if 'kalman_full' in results else None
+    windows = trust_windows(
+        scenario,
+        {method: result.alignment_m[steady] for method, result in results.items()},
+        None if full is None else full[steady],
+        s_m,
+        window.lateral_m[steady],
+        window.yaw_rad[steady],
+        alignment,
+    )
+    for method, entries in windows.items():
+        score.estimators[method]['alignment']['windows'] = entries
+    for entry in score.estimators.values():
+        entry['alignment'].setdefault('windows', [])
+    score.response = _response(
+        forcing, window.state_lateral_m[steady], alignment, window.left_m[steady], spacing
+    )
+    return score
+
+
+def _pooled_sections_200m(parts: list[dict[str, Any]]) -> dict[str, Any]:
+    return {
+        'section_m': parts[0]['section_m'],
+        'truth_std_m': [v for p in parts for v in p['truth_std_m']],
+        'estimate_std_m': [v for p in parts for v in p['estimate_std_m']],
+        'max_std_error_m': max(p['max_std_error_m'] for p in parts),
+        'max_relative_std_error': max(p['max_relative_std_error'] for p in parts),
+    }
+
+
+def pooled_estimators(scores: list[SectionScore]) -> dict[str, Any]:
+    """The report's ``estimators`` of a run of several sections: their figures pooled."""
+    rule = VerdictRule()
+    out: dict[str, Any] = {}
+    for method, last in scores[-1].estimators.items():
+        entry: dict[str, Any] = {'source': last['source']}
+        reasons = [s.estimators[method].get('unavailable') for s in scores]
+        reason = next((r for r in reasons if r), None)
+        if reason:
+            entry['unavailable'] = reason
+        for channel in _CHANNELS:
+            total: dict[str, BandSums] = {}
+            for score in scores:
+                for band, sums in score.sums[method, channel].items():
+                    total[band] = total[band] + sums if band in total else sums
+            observed = not reason and all(s.observed[method, channel] for s in scores)
+            bands = {
+                band: band_entry(sums, rule) if observed else _unobserved_entry(sums, rule)
+                for band, sums in total.items()
+            }
+            entry[channel] = {'bands': bands}
+            if channel != 'alignment':
+                entry[channel] = {'observable': observed} | entry[channel]
+        if not reason:
+            alignment = entry['alignment']
+            parts = [
+                s.estimators[method]['alignment']['sections_200m']
+                for s in scores
+                if 'sections_200m' in s.estimators[method]['alignment']
+            ]
+            if parts:
+                alignment['sections_200m'] = _pooled_sections_200m(parts)
+            if method in scores[-1].within:
+                inside = sum(s.within[method][0] for s in scores)
+                alignment['within_2_sigma'] = inside / sum(s.within[method][1] for s in scores)
+            if method in scores[-1].nis:
+                entry['health'] = nis_health(np.concatenate([s.nis[method] for s in scores]))
+            for channel in ('alignment', 'level'):
+                if (method, channel) in scores[-1].forcing:
+                    estimated = sum(s.forcing[method, channel][0] for s in scores)
+                    true = sum(s.forcing[method, channel][1] for s in scores)
+                    ratio = estimated / true
+                    entry[channel]['forcing'] = last[channel]['forcing'] | {
+                        'amplitude_ratio': abs(ratio),
+                        'phase_rad': math.atan2(ratio.imag, ratio.real),
+                    }
+        entry['alignment']['windows'] = [
+            w for s in scores for w in s.estimators[method]['alignment']['windows']
+        ]
+        out[method] = entry
+    return out
