@@ -2,7 +2,16 @@
 
 from bags.cdr import deserialize, diagnostics_cdr, parse_diagnostics
 from bags.errors import BagError
-from bags.fast_cdr import clock_cdr, joints_cdr, odometry_cdr, parse_joints, parse_odometry
+from bags.fast_cdr import (
+    clock_cdr,
+    clock_cdr_many,
+    joints_cdr,
+    joints_cdr_many,
+    odometry_cdr,
+    odometry_cdr_many,
+    parse_joints,
+    parse_odometry,
+)
 from bags.info import BagInfo, Grid, TopicInfo, bag_info, format_info
 from bags.loss import LossCounter, LossReport, stamp_from_cdr
 from bags.reader import JointSeries, RunBag, bag_topics, raw_messages, read_run_bag
@@ -55,11 +64,14 @@ __all__ = [
     'bag_topics',
     'check_bag',
     'clock_cdr',
+    'clock_cdr_many',
     'deserialize',
     'diagnostics_cdr',
     'format_info',
     'joints_cdr',
+    'joints_cdr_many',
     'odometry_cdr',
+    'odometry_cdr_many',
     'parse_diagnostics',
     'parse_joints',
     'parse_odometry',

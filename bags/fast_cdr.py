@@ -11,10 +11,22 @@ uint32 count + elements (OMG DDS-XTypes 1.3, §7.4.3.5 "XCDR version 1").
 import struct
 from collections.abc import Sequence
 
+import numpy as np
+from numpy.typing import NDArray
+
 from bags.errors import BagError
 from bags.records import Joints, Odometry
 
-__all__ = ['clock_cdr', 'joints_cdr', 'odometry_cdr', 'parse_joints', 'parse_odometry']
+__all__ = [
+    'clock_cdr',
+    'clock_cdr_many',
+    'joints_cdr',
+    'joints_cdr_many',
+    'odometry_cdr',
+    'odometry_cdr_many',
+    'parse_joints',
+    'parse_odometry',
+]
 
 _ENCAPSULATION = b'\x00\x01\x00\x00'
 _ZERO_COVARIANCE = b'\x00' * (36 * 8)
@@ -89,6 +101,80 @@ def clock_cdr(stamp_ns: int) -> bytes:
     w = _Writer()
     w.stamp(stamp_ns)
     return w.result()
+
+
+def _filled(
+    template: bytes,
+    stamps_ns: NDArray[np.int64],
+    blocks: list[tuple[int, NDArray[np.float64]]],
+) -> list[bytes]:
+    """Copies of ``template`` (whose stamp is at bytes 4-11) with each row's stamp and, at each
+    byte offset of ``blocks``, that row's doubles (n, k): the messages of a batch at once."""
+    stamps = np.asarray(stamps_ns, dtype=np.int64)
+    rows = np.tile(np.frombuffer(template, dtype=np.uint8), (stamps.size, 1))
+    sec, nanosec = np.divmod(stamps, 1_000_000_000)
+    rows[:, 4:8] = sec.astype('<i4').view(np.uint8).reshape(-1, 4)
+    rows[:, 8:12] = nanosec.astype('<u4').view(np.uint8).reshape(-1, 4)
+    for offset, values in blocks:
+        block = np.ascontiguousarray(values, dtype='<f8').reshape(stamps.size, -1)
+        rows[:, offset : offset + 8 * block.shape[1]] = block.view(np.uint8)
+    return [row.tobytes() for row in rows]
+
+
+def _offset_of(template: bytes, marker: float) -> int:
+    """Byte offset of the double ``marker`` in ``template`` (a value no other field holds)."""
+    offset = template.find(struct.pack('<d', marker))
+    if offset < 0:
+        raise BagError('marker not found in the CDR template')
+    return offset
+
+
+_MARKERS = (-1.2345678901234567e300, -2.3456789012345678e300)
+
+
+def joints_cdr_many(
+    stamps_ns: NDArray[np.int64],
+    names: tuple[str, ...],
+    positions: NDArray[np.float64],
+    velocities: NDArray[np.float64] | None = None,
+    frame_id: str = 'track',
+) -> list[bytes]:
+    """:func:`joints_cdr` of n messages with the same names, byte for byte: positions and
+    velocities (n, len(names)) (velocities None: empty)."""
+    width = len(names)
+    template = joints_cdr(
+        Joints(
+            stamp_ns=0,
+            names=names,
+            positions=(_MARKERS[0],) * width,
+            velocities=(_MARKERS[1],) * width if velocities is not None else (),
+            frame_id=frame_id,
+        )
+    )
+    blocks = [(_offset_of(template, _MARKERS[0]), positions)]
+    if velocities is not None:
+        blocks.append((_offset_of(template, _MARKERS[1]), velocities))
+    return _filled(template, stamps_ns, blocks)
+
+
+def odometry_cdr_many(
+    stamps_ns: NDArray[np.int64], s_m: NDArray[np.float64], speed_m_s: NDArray[np.float64]
+) -> list[bytes]:
+    """:func:`odometry_cdr` of n messages, byte for byte."""
+    template = odometry_cdr(Odometry(stamp_ns=0, s_m=_MARKERS[0], speed_m_s=_MARKERS[1]))
+    return _filled(
+        template,
+        stamps_ns,
+        [
+            (_offset_of(template, _MARKERS[0]), s_m[:, None]),
+            (_offset_of(template, _MARKERS[1]), speed_m_s[:, None]),
+        ],
+    )
+
+
+def clock_cdr_many(stamps_ns: NDArray[np.int64]) -> list[bytes]:
+    """:func:`clock_cdr` of n stamps."""
+    return _filled(clock_cdr(0), stamps_ns, [])
 
 
 class _Reader:

@@ -125,8 +125,10 @@ class LossCounter:
         k, remainder = np.divmod(stamps - self._first_ns, self._period_ns)
         on_grid = (remainder == 0) & (k >= 0) & (k < self._expected)
         self._off_grid += int(stamps.size - np.count_nonzero(on_grid))
-        self._seen[k[on_grid]] = True
-        self._seen_count = int(np.count_nonzero(self._seen))
+        fresh = np.unique(k[on_grid])
+        fresh = fresh[~self._seen[fresh]]
+        self._seen[fresh] = True
+        self._seen_count += int(fresh.size)
 
     def report(self) -> LossReport:
         """Counts so far; samples not yet arrived count as dropped."""

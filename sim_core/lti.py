@@ -44,13 +44,30 @@ class FirstOrderHold:
         self, u: NDArray[np.float64], initial: NDArray[np.float64] | None = None
     ) -> NDArray[np.float64]:
         """States (len(u), n) for the input samples ``u``, from ``initial`` at sample 0 (rest
-        if None): a run continues from its last sample with that sample's state and input first."""
+        if None): a run continues from its last sample with that sample's state and input
+        first. Compiled (:mod:`sim_core.lti_kernel`); :meth:`simulate_reference` is the loop."""
+        from sim_core.lti_kernel import hold_steps  # numba only when it is needed
+
+        states = np.zeros((u.size, self.Phi.shape[0]))
+        if initial is not None:
+            states[0] = initial
+        hold_steps(self.Phi, self.G1, self.G2, np.ascontiguousarray(u, dtype=np.float64), states)
+        return _finite(states)
+
+    def simulate_reference(
+        self, u: NDArray[np.float64], initial: NDArray[np.float64] | None = None
+    ) -> NDArray[np.float64]:
+        """:meth:`simulate` as a Python loop over the steps (the reference)."""
         states = np.zeros((u.size, self.Phi.shape[0]))
         x = np.zeros(self.Phi.shape[0]) if initial is None else np.array(initial, dtype=np.float64)
         states[0] = x
         for k in range(u.size - 1):
             x = self.Phi @ x + self.G1 * u[k] + self.G2 * (u[k + 1] - u[k])
             states[k + 1] = x
-        if not np.all(np.isfinite(states)):
-            raise SimulationError('the linear model diverged (non-finite state)')
-        return states
+        return _finite(states)
+
+
+def _finite(states: NDArray[np.float64]) -> NDArray[np.float64]:
+    if not np.all(np.isfinite(states)):
+        raise SimulationError('the linear model diverged (non-finite state)')
+    return states

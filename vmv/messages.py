@@ -7,7 +7,17 @@ of the same scenario record the same content.
 import math
 from typing import Any, Protocol
 
-from bags import Joints, Odometry, Status, StatusLevel
+import numpy as np
+
+from bags import (
+    Joints,
+    Odometry,
+    Status,
+    StatusLevel,
+    clock_cdr_many,
+    joints_cdr_many,
+    odometry_cdr_many,
+)
 from sim_core import RunParams, RunRecord
 
 __all__ = [
@@ -22,6 +32,7 @@ __all__ = [
     'estimator_status',
     'health_statuses',
     'run_status',
+    'step_messages',
     'step_records',
     'stop_status',
     'stopped_samples',
@@ -78,6 +89,43 @@ def step_records(record: RunRecord, k: int) -> tuple[Joints, Odometry, Joints, J
         ),
     )
     return measurement, odometry, vehicle_state, truth
+
+
+def step_messages(record: RunRecord) -> tuple[list[bytes], ...]:
+    """The CDR messages of every step of ``record``, one list per topic of :data:`STEP_TOPICS`
+    (clock, measurement, odometry, state, truth), each message the bytes :func:`step_records`
+    encodes to, built for the whole record at once."""
+    stamps, rails = record.stamps_ns, record.rails
+    measured, vertical = record.measured, record.vertical_measured
+    states, heave = record.states, record.vertical_states
+    speed = record.measured_speed_m_s
+    return (
+        clock_cdr_many(stamps),
+        joints_cdr_many(
+            stamps,
+            WHEELSET_JOINTS,
+            np.column_stack([measured[:, 0], measured[:, 1], vertical[:, 0]]),
+            np.column_stack([measured[:, 2], measured[:, 3], vertical[:, 1]]),
+        ),
+        odometry_cdr_many(
+            stamps,
+            record.odometry_s_m,
+            np.full(stamps.size, record.params.speed_m_s) if speed is None else speed,
+        ),
+        joints_cdr_many(
+            stamps,
+            WHEELSET_JOINTS,
+            np.column_stack([states[:, 0], states[:, 1], heave[:, 0]]),
+            np.column_stack([states[:, 2], states[:, 3], heave[:, 1]]),
+        ),
+        joints_cdr_many(
+            stamps,
+            TRACK_JOINTS,
+            np.column_stack(
+                [rails.alignment_m, rails.gauge_m, rails.left_m, rails.right_m, rails.level_m]
+            ),
+        ),
+    )
 
 
 def estimate_record(estimate: Any) -> Joints:

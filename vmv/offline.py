@@ -21,7 +21,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from bags import (
-    CLOCK,
     COUNTED_TOPICS,
     DIAGNOSTICS,
     ESTIMATE,
@@ -32,20 +31,19 @@ from bags import (
     BagRecorder,
     LossCounter,
     LossReport,
-    clock_cdr,
     diagnostics_cdr,
     joints_cdr,
-    odometry_cdr,
 )
 from sim_core import RunParams, RunRecord
 from vmv.estimators import BatchEstimate, StreamingEstimator, streaming_estimator
 from vmv.grid_span import GridSpan
 from vmv.messages import (
+    STEP_TOPICS,
     estimate_record,
     estimator_status,
     health_statuses,
     run_status,
-    step_records,
+    step_messages,
 )
 from vmv.report import write_span_report
 from vmv.run_folder import bag_path, prepare_run_folder
@@ -169,49 +167,36 @@ class _ChunkedRun:
     def _feed(self, record: RunRecord) -> None:
         """Publish one chunk: to the estimator and, with a bag, every message of every step."""
         recorder, estimator = self.recorder, self.estimator
-        if recorder is None:
-            if estimator is not None:
-                lateral, yaw = record.measured[:, 0], record.measured[:, 1]
-                vertical, s_m = record.vertical_measured[:, 0], record.odometry_s_m
-                for k in range(record.samples):
-                    self._publish(
-                        estimator.push(
-                            int(record.stamps_ns[k]),
-                            float(s_m[k]),
-                            float(lateral[k]),
-                            float(yaw[k]),
-                            float(vertical[k]),
-                        )
-                    )
-            return
         every, n = diagnostics_every(self.scenario), self.samples
         first = int(record.stamps_ns[0]) // self.scenario.run.period_ns
+        messages = step_messages(record) if recorder is not None else ()
+        lateral, yaw = record.measured[:, 0], record.measured[:, 1]
+        vertical, s_m = record.vertical_measured[:, 0], record.odometry_s_m
         for i in range(record.samples):
-            k = first + i
-            measurement, odometry, state, truth = step_records(record, i)
-            stamp = measurement.stamp_ns
-            recorder.write(CLOCK.name, clock_cdr(stamp))
-            recorder.write(MEASUREMENT.name, joints_cdr(measurement))
-            recorder.write(ODOMETRY.name, odometry_cdr(odometry))
-            recorder.write(STATE.name, joints_cdr(state))
-            recorder.write(TRUTH.name, joints_cdr(truth))
-            if (k + 1) % every == 0 or k == n - 1:
-                statuses = [
-                    *health_statuses(record, max(0, i + 1 - every), i + 1),
-                    run_status(self.progress, k + 1),
-                ]
-                recorder.write(DIAGNOSTICS.name, diagnostics_cdr(stamp, statuses))
+            k, stamp = first + i, int(record.stamps_ns[i])
+            if recorder is not None:
+                for topic, data in zip(STEP_TOPICS, messages, strict=True):
+                    recorder.write(topic, data[i])
+                if (k + 1) % every == 0 or k == n - 1:
+                    statuses = [
+                        *health_statuses(record, max(0, i + 1 - every), i + 1),
+                        run_status(self.progress, k + 1),
+                    ]
+                    recorder.write(DIAGNOSTICS.name, diagnostics_cdr(stamp, statuses))
             if estimator is not None:
-                self._publish(estimator.push(stamp, odometry.s_m, *measurement.positions))
+                self._publish(
+                    estimator.push(
+                        stamp, float(s_m[i]), float(lateral[i]), float(yaw[i]), float(vertical[i])
+                    )
+                )
 
     def _publish(self, estimates: list[Any]) -> None:
         if not estimates:
             return
         period = self.scenario.run.period_ns
-        stamps = np.array([e.stamp_ns for e in estimates], dtype=np.int64)
-        self.counters[ESTIMATE.name].add_many(stamps)
         self.published += len(estimates)
         for estimate in estimates:
+            self.counters[ESTIMATE.name].add(estimate.stamp_ns)
             if self.recorder is not None:
                 self.recorder.write(ESTIMATE.name, joints_cdr(estimate_record(estimate)))
             k = estimate.stamp_ns // period
