@@ -1,14 +1,14 @@
 """The pipeline in-process, without DDS: simulate, estimate, record and report one run.
 
 It calls the same core functions in the same order as the three nodes do, and writes the same
-run folder, so every tool reads both kinds of run. The run goes chunk by chunk (about one report
-section each): the simulator's arrays of a chunk go to the live estimator, into the bag (only
-there are messages built) and, as a :class:`~vmv.grid_span.GridSpan`, to the report, which is
-computed section by section; so a run of any length needs the memory of a few chunks. Without a
-bag (``bag=False``, what a study's tasks use: their bags would be deleted unread) the same arrays
-go to the report, which is therefore the same, minus the disk. Without the live estimator as well
-(``live=False``) the report computes every method, the live one included, from the recorded
-measurement, as it does for the others.
+run folder, so every tool reads both kinds of run. The run goes chunk by chunk
+(:data:`CHUNK_M` each): the simulator's arrays of a chunk go to the live estimator, into the bag
+(only there are messages built, a chunk's at once) and, as a :class:`~vmv.grid_span.GridSpan`,
+to the report, which is computed section by section; so a run of any length needs the memory of
+a section and a few chunks. Without a bag (``bag=False``, what a study's tasks use: their bags
+would be deleted unread) the same arrays go to the report, which is therefore the same, minus
+the disk. Without the live estimator as well (``live=False``) the report computes every method,
+the live one included, from the recorded measurement, as it does for the others.
 """
 
 import math
@@ -49,7 +49,7 @@ from vmv.report import write_span_report
 from vmv.run_folder import bag_path, prepare_run_folder
 from vmv.scenario import Scenario, scenario_to_yaml
 
-__all__ = ['chunk_samples', 'diagnostics_every', 'run_offline']
+__all__ = ['CHUNK_M', 'chunk_samples', 'diagnostics_every', 'run_offline']
 
 
 def diagnostics_every(scenario: Scenario) -> int:
@@ -57,13 +57,17 @@ def diagnostics_every(scenario: Scenario) -> int:
     return max(1, round(1e9 / scenario.run.period_ns))
 
 
+#: Distance simulated, published and recorded at a time [m]: a quarter of the default report
+#: section, so the chunks in flight weigh less than the section being scored.
+CHUNK_M = 2500.0
+
+
 def chunk_samples(scenario: Scenario) -> int:
-    """Samples simulated at a time: a whole number of diagnostics periods, about a report
-    section (so a run of up to 1.5 sections, one section, is simulated in one piece)."""
+    """Samples simulated at a time: about :data:`CHUNK_M`, a whole number of diagnostics
+    periods (each diagnostics message covers the samples of one chunk)."""
     every = diagnostics_every(scenario)
     spacing = scenario.run.speed_m_s * scenario.run.period_ns * 1e-9
-    per = 1.5 * scenario.comparator.section_m / spacing
-    return every * max(1, math.ceil(per / every))
+    return every * max(1, math.ceil(CHUNK_M / spacing / every))
 
 
 @dataclass(frozen=True, slots=True)

@@ -119,3 +119,15 @@ def test_loss_counter_counts_each_kind_of_loss() -> None:
         clean.add(stamp)
     assert clean.complete
     assert clean.report().clean
+
+
+def test_loss_counter_counts_a_batch_as_its_messages_one_by_one() -> None:
+    rng = np.random.default_rng(5)
+    stamps = rng.integers(-2, 40, size=300) * 10 + rng.choice([0, 0, 0, 0, 3], size=300)
+    one, many = (LossCounter(first_ns=0, period_ns=10, expected=35) for _ in range(2))
+    for stamp in stamps:
+        one.add(int(stamp))
+    for batch in np.array_split(stamps, 7):  # several batches: state carries across them
+        many.add_many(batch)
+    assert many.report() == one.report()
+    assert many.complete == one.complete

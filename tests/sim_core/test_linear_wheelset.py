@@ -132,3 +132,16 @@ def test_bad_parameters_are_rejected_by_name(field: str, value: object, match: s
 def test_speed_must_be_positive() -> None:
     with pytest.raises(ParameterError, match='speed_m_s must be > 0'):
         LinearWheelset().state_matrices(0.0)
+
+
+def test_the_compiled_hold_loop_is_the_python_loop_and_continues_a_run() -> None:
+    from sim_core.lti import FirstOrderHold
+
+    A, B = LinearWheelset().state_matrices(30.0)
+    hold = FirstOrderHold.of(A, B, 0.25 / 30.0)
+    u = 1e-3 * np.sin(np.arange(4000) * 0.05)
+    compiled, reference = hold.simulate(u), hold.simulate_reference(u)
+    np.testing.assert_allclose(compiled, reference, rtol=0, atol=1e-12 * np.abs(reference).max())
+    # from a state: the second half continues the first from its last sample
+    half = hold.simulate(u[1999:], compiled[1999])
+    np.testing.assert_allclose(half, compiled[1999:], rtol=0, atol=1e-15)

@@ -12,7 +12,7 @@ from bags import TOPICS, read_run_bag
 from vmv import load_scenario, scenario_from_flat
 from vmv.cli import main
 from vmv.errors import PipelineError
-from vmv.offline import live_estimates, memory_run_bag, run_offline
+from vmv.offline import run_offline
 
 REPO = Path(__file__).resolve().parents[2]
 BAND_KEYS = {'rms_error_m', 'nrmse', 'correlation', 'gain', 'phase_rad', 'coherence', 'verdict'}
@@ -157,15 +157,20 @@ def test_a_run_without_a_bag_reports_the_same(
     memory_folder, memory_report = run_offline(scenario, tmp_path, plots=False, bag=False)
     assert not (memory_folder / 'bag').exists()
     assert memory_report == json.loads((memory_folder / 'report.json').read_text())
-    # the same messages as the recorded bag, so the same report to the last digit
+    # the simulator's own arrays are what the bag recorded, so the same report to the last digit
     recorded = read_run_bag(folder / 'bag')
-    scenario_record = scenario.simulate()
-    memory = memory_run_bag(scenario, scenario_record, live_estimates(scenario, scenario_record))
-    for topic, series in recorded.joints.items():
-        assert series.names == memory.joints[topic].names
-        np.testing.assert_array_equal(series.stamps_ns, memory.joints[topic].stamps_ns)
-        np.testing.assert_array_equal(series.positions, memory.joints[topic].positions)
-        np.testing.assert_array_equal(series.velocities, memory.joints[topic].velocities)
+    record = scenario.simulate()
+    truth = recorded.joints['/track/truth']
+    np.testing.assert_array_equal(truth.stamps_ns, record.stamps_ns)
+    np.testing.assert_array_equal(truth.position('alignment'), record.rails.alignment_m)
+    measurement = recorded.joints['/vehicle/measurement']
+    np.testing.assert_array_equal(
+        measurement.position('wheelset_1/lateral'), record.measured[:, 0]
+    )
+    np.testing.assert_array_equal(measurement.position('wheelset_1/yaw'), record.measured[:, 1])
+    np.testing.assert_array_equal(
+        recorded.joints['/vehicle/state'].position('wheelset_1/lateral'), record.states[:, 0]
+    )
     assert memory_report == report
 
 
