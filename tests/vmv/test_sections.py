@@ -1,6 +1,7 @@
 """Runs of any length: chunked simulation, section-by-section reports and their pooling."""
 
 import math
+from itertools import pairwise
 from pathlib import Path
 from typing import Any
 
@@ -9,8 +10,8 @@ import pytest
 from scipy.signal import csd, welch
 
 import vmv.offline
-from bags import TOPICS, joints_cdr, odometry_cdr, clock_cdr, read_run_bag
-from inverse.metrics import BANDS, VerdictRule, band_pass, band_sums, band_table, band_entry
+from bags import TOPICS, clock_cdr, joints_cdr, odometry_cdr, read_run_bag
+from inverse.metrics import BANDS, VerdictRule, band_entry, band_pass, band_sums, band_table
 from sim_core.run import simulate_run, simulate_run_chunks
 from sim_core.sensor import AxleSensor
 from vmv import scenario_from_flat
@@ -149,7 +150,7 @@ def test_pooled_band_sums_average_the_sections_spectra_by_segment() -> None:
     # records averaged with the number of segments each has (1120-sample segments, half overlap)
     xt = [band_pass(t, spacing, 3.0, 25.0) for t, _ in parts]
     xe = [band_pass(e, spacing, 3.0, 25.0) for _, e in parts]
-    error = np.sqrt(sum(np.sum((b - a) ** 2) for a, b in zip(xt, xe)) / 9000)
+    error = np.sqrt(sum(np.sum((b - a) ** 2) for a, b in zip(xt, xe, strict=True)) / 9000)
     assert entry['rms_error_m'] == pytest.approx(error, rel=1e-12)
     nperseg, weights, spectra = 1120, [], []
     for t, e in parts:
@@ -158,8 +159,8 @@ def test_pooled_band_sums_average_the_sections_spectra_by_segment() -> None:
         _, sxx = welch(t, fs=4.0, nperseg=nperseg, detrend='linear')
         band = (k >= 1 / 25.0) & (k <= 1 / 3.0)
         spectra.append((sxy[band].sum(), sxx[band].sum()))
-    cross = sum(w * c for w, (c, _) in zip(weights, spectra)) / sum(weights)
-    auto = sum(w * a for w, (_, a) in zip(weights, spectra)) / sum(weights)
+    cross = sum(w * c for w, (c, _) in zip(weights, spectra, strict=True)) / sum(weights)
+    auto = sum(w * a for w, (_, a) in zip(weights, spectra, strict=True)) / sum(weights)
     assert weights == [6, 7]
     assert entry['gain'] == pytest.approx(abs(cross) / auto, rel=1e-12)
 
@@ -170,10 +171,10 @@ def test_sections_tile_the_evaluated_record() -> None:
     assert len(section_windows(60_001, 160, 0.25, 10_000.0)) == 2
     sections = section_windows(400_001, 160, 0.25, 10_000.0)
     assert len(sections) == 10
-    assert sections[0].first == 160 and sections[0].window_first == 0
-    assert all(a.stop == b.first for a, b in zip(sections, sections[1:]))
-    assert sections[-1].stop == 400_001 and sections[-1].window_stop == 400_001
-    assert sections[3].window_first == 120_000 - 600 and sections[3].window_stop == 160_000 + 600
+    assert (sections[0].first, sections[0].window_first) == (160, 0)
+    assert all(a.stop == b.first for a, b in pairwise(sections))
+    assert (sections[-1].stop, sections[-1].window_stop) == (400_001, 400_001)
+    assert (sections[3].window_first, sections[3].window_stop) == (120_000 - 600, 160_000 + 600)
 
 
 def test_a_run_simulated_in_small_chunks_reports_the_same(
@@ -198,7 +199,7 @@ def _assert_close(a: Any, b: Any, rel: float, path: str = '') -> None:
             _assert_close(a[key], b[key], rel, f'{path}/{key}')
     elif isinstance(a, list):
         assert len(a) == len(b), path
-        for i, (x, y) in enumerate(zip(a, b)):
+        for i, (x, y) in enumerate(zip(a, b, strict=True)):
             _assert_close(x, y, rel, f'{path}[{i}]')
     elif isinstance(a, float) and not isinstance(b, bool):
         if math.isnan(a):
@@ -225,16 +226,18 @@ def test_a_long_run_reports_its_sections_and_their_pooled_figures(
     whole, report = sectioned
     assert 'sections' not in whole
     sections = report['sections']
-    assert len(sections) == 4 and report['section_m'] == 500.0
+    assert len(sections) == 4
+    assert report['section_m'] == 500.0
     assert sections[0]['start_m'] == report['evaluated_from_m']
-    assert all(a['end_m'] == pytest.approx(b['start_m']) for a, b in zip(sections, sections[1:]))
+    assert all(a['end_m'] == pytest.approx(b['start_m']) for a, b in pairwise(sections))
     for method, entry in report['estimators'].items():
         for band, overall in entry['alignment']['bands'].items():
             parts = [s['estimators'][method]['alignment']['bands'][band] for s in sections]
             # the pooled truth RMS is the RMS over all sections' samples
             lengths = [s['end_m'] - s['start_m'] for s in sections]
             pooled = math.sqrt(
-                sum(w * p['truth_rms_m'] ** 2 for w, p in zip(lengths, parts)) / sum(lengths)
+                sum(w * p['truth_rms_m'] ** 2 for w, p in zip(lengths, parts, strict=True))
+                / sum(lengths)
             )
             assert overall['truth_rms_m'] == pytest.approx(pooled, rel=2e-3), (method, band)
         windows = entry['alignment']['windows']
