@@ -8,7 +8,9 @@ TopicMap` the run's roles are read from the recorded topics it names (another na
 names); every series is keyed by the vmv topic name of its role.
 """
 
+import math
 import warnings
+from array import array
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -52,7 +54,7 @@ class JointSeries:
 class RunBag:
     """What a run's bag holds: raw stamps per topic in log order, decoded series, metadata."""
 
-    stamps_ns: dict[str, list[int]]
+    stamps_ns: dict[str, NDArray[np.int64]]
     joints: dict[str, JointSeries]
     odometry_stamps_ns: NDArray[np.int64]
     odometry_s_m: NDArray[np.float64]
@@ -62,22 +64,41 @@ class RunBag:
     message_counts: dict[str, int]
 
 
-def _joint_series(rows: list[tuple[int, Any]]) -> JointSeries:
-    names = rows[0][1].names if rows else ()
-    for stamp, joints in rows:
-        if joints.names != names:
-            raise BagError(f'joint names changed at stamp {stamp}: {joints.names} vs {names}')
-    width = len(names)
-    positions = np.array([np.resize(j.positions, width) for _, j in rows]).reshape(-1, width)
-    velocities = np.array(
-        [j.velocities if len(j.velocities) == width else np.full(width, np.nan) for _, j in rows]
-    ).reshape(-1, width)
-    return JointSeries(
-        stamps_ns=np.array([stamp for stamp, _ in rows], dtype=np.int64),
-        names=names,
-        positions=positions,
-        velocities=velocities,
-    )
+class _SeriesBuilder:
+    """A JointState topic gathered message by message into flat arrays (no message objects
+    kept: a few bytes per value, so long recordings fit)."""
+
+    __slots__ = ('names', 'positions', 'stamps', 'velocities')
+
+    def __init__(self) -> None:
+        self.names: tuple[str, ...] | None = None
+        self.stamps = array('q')
+        self.positions = array('d')
+        self.velocities = array('d')
+
+    def add(self, stamp: int, joints: Any) -> None:
+        if self.names is None:
+            self.names = joints.names
+        elif joints.names != self.names:
+            raise BagError(f'joint names changed at stamp {stamp}: {joints.names} vs {self.names}')
+        width = len(self.names)
+        self.stamps.append(stamp)
+        positions = joints.positions
+        self.positions.extend(
+            positions if len(positions) == width else np.resize(positions, width).tolist()
+        )
+        velocities = joints.velocities
+        self.velocities.extend(velocities if len(velocities) == width else (math.nan,) * width)
+
+    def series(self) -> JointSeries:
+        names = self.names or ()
+        width = len(names)
+        return JointSeries(
+            stamps_ns=np.frombuffer(self.stamps, dtype=np.int64).copy(),
+            names=names,
+            positions=np.frombuffer(self.positions, dtype=np.float64).reshape(-1, width).copy(),
+            velocities=np.frombuffer(self.velocities, dtype=np.float64).reshape(-1, width).copy(),
+        )
 
 
 def _custom_data(path: Path) -> dict[str, str]:
@@ -140,8 +161,10 @@ def read_run_bag(path: Path, topics: TopicMap | None = None) -> RunBag:
     :class:`BagError` saying why.
     """
     path = Path(path)
-    stamps: dict[str, list[int]] = {}
-    decoded: dict[str, list[tuple[int, Any]]] = {}
+    stamps: dict[str, array[int]] = {}
+    series: dict[str, _SeriesBuilder] = {}
+    odometry = (array('q'), array('d'), array('d'))
+    diagnostics: list[tuple[int, list[Status]]] = []
     run_types = {t.name: t.msgtype for t in TOPICS}
     try:
         sources = _sources(path)
@@ -177,24 +200,25 @@ def read_run_bag(path: Path, topics: TopicMap | None = None) -> RunBag:
                             f'ns is not a valid {connection.msgtype} ({error}); the file is '
                             'damaged'
                         ) from error
-                    stamps.setdefault(topic, []).append(stamp)
-                    decoded.setdefault(topic, []).append((stamp, message))
+                    stamps.setdefault(topic, array('q')).append(stamp)
+                    msgtype = run_types[topic]
+                    if msgtype == 'sensor_msgs/msg/JointState':
+                        series.setdefault(topic, _SeriesBuilder()).add(stamp, message)
+                    elif topic == ODOMETRY.name:
+                        odometry[0].append(stamp)
+                        odometry[1].append(message.s_m)
+                        odometry[2].append(message.speed_m_s)
+                    elif topic == DIAGNOSTICS.name:
+                        diagnostics.append((stamp, statuses_of(message)))
     except READ_ERRORS as error:
         raise read_error(path, error) from error
     custom = _custom_data(path) if path.is_dir() else {}
-    joints = {
-        topic: _joint_series(rows)
-        for topic, rows in decoded.items()
-        if run_types[topic] == 'sensor_msgs/msg/JointState'
-    }
-    odometry = decoded.get(ODOMETRY.name, [])
-    diagnostics = [(stamp, statuses_of(msg)) for stamp, msg in decoded.get(DIAGNOSTICS.name, [])]
     return RunBag(
-        stamps_ns=stamps,
-        joints=joints,
-        odometry_stamps_ns=np.array([stamp for stamp, _ in odometry], dtype=np.int64),
-        odometry_s_m=np.array([o.s_m for _, o in odometry], dtype=np.float64),
-        odometry_speed_m_s=np.array([o.speed_m_s for _, o in odometry], dtype=np.float64),
+        stamps_ns={topic: np.frombuffer(v, dtype=np.int64).copy() for topic, v in stamps.items()},
+        joints={topic: builder.series() for topic, builder in series.items()},
+        odometry_stamps_ns=np.frombuffer(odometry[0], dtype=np.int64).copy(),
+        odometry_s_m=np.frombuffer(odometry[1], dtype=np.float64).copy(),
+        odometry_speed_m_s=np.frombuffer(odometry[2], dtype=np.float64).copy(),
         diagnostics=diagnostics,
         custom_data=custom,
         message_counts={topic: len(v) for topic, v in stamps.items()},

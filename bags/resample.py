@@ -253,7 +253,7 @@ def resample_run(bag: RunBag, period_ns: int, speed_m_s: float) -> Resampled:
         speed_m_s=(float(speeds.min()), float(speeds.mean()), float(speeds.max())),
     )
     present = [name for name in (ODOMETRY.name, CLOCK.name) if name in bag.stamps_ns]
-    topics = {name: [int(t) for t in stamps] for name in (*series, *present)}
+    topics = {name: np.asarray(stamps, dtype=np.int64) for name in (*series, *present)}
     resampled = replace(
         bag,
         stamps_ns=topics,

@@ -5,7 +5,8 @@ and figures written into a scratch folder, deleted after the run), in a fresh su
 peak resident set (``ru_maxrss`` of that child alone, from ``os.wait4``) is its own. Vehicles:
 ``linear_wheelset`` (the demo scenario, config/demo.yaml) and ``half_car`` (the seed-002 half
 car driving the pipeline, config/cases/true_christiansen_pipeline.yaml). Figures per run:
-``wall_s`` and ``peak_rss_mb``; per vehicle the least-squares slopes ``rss_mb_per_km`` and
+``wall_s``, ``cpu_s`` (the child's user + system time: the fairer figure on a shared machine)
+and ``peak_rss_mb``; per vehicle the least-squares slopes ``rss_mb_per_km`` and
 ``wall_s_per_km`` over the distances run. Issue 17 asks for 100 km of the demo in <= 3 minutes
 and <= 1 GB, and a memory slope under 1 MB per km.
 
@@ -71,6 +72,7 @@ def run_once(vehicle: str, distance_km: float) -> dict[str, Any]:
         'vehicle': vehicle,
         'distance_km': distance_km,
         'wall_s': wall,
+        'cpu_s': usage.ru_utime + usage.ru_stime,
         'peak_rss_mb': usage.ru_maxrss / 1024.0,  # kB on Linux
     }
 
@@ -104,13 +106,14 @@ def main(argv: list[str] | None = None) -> int:
             if not args.json:
                 print(
                     f'{vehicle:16s} {distance:7.1f} km  {run["wall_s"]:8.1f} s  '
-                    f'{run["peak_rss_mb"]:7.0f} MB',
+                    f'{run["cpu_s"]:8.1f} s CPU  {run["peak_rss_mb"]:7.0f} MB',
                     flush=True,
                 )
     result = {
         'runs': runs,
         'rss_mb_per_km': slopes(runs, 'peak_rss_mb'),
         'wall_s_per_km': slopes(runs, 'wall_s'),
+        'cpu_s_per_km': slopes(runs, 'cpu_s'),
         'load_average_1min': os.getloadavg()[0],
     }
     print(json.dumps(result) if args.json else json.dumps(result, indent=2))

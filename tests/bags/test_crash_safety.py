@@ -115,9 +115,9 @@ def test_a_killed_recording_loses_less_than_a_second(tmp_path: Path) -> None:
     assert (bag / 'killed.mcap.orig').is_file()
     run = read_run_bag(bag)  # rosbags
     assert run.custom_data == {'vmv/scenario': 'name: killed'}  # from the metadata.yaml of open
-    clock = run.stamps_ns['/clock']
+    clock = run.stamps_ns['/clock'].tolist()
     assert clock == list(range(0, clock[-1] + 1, PERIOD_NS))  # a gap-free prefix
-    assert run.stamps_ns[MEASUREMENT.name] == clock
+    assert run.stamps_ns[MEASUREMENT.name].tolist() == clock
     assert _clock_stamps_mcap(bag / 'killed.mcap') == clock  # mcap + mcap-ros2-support
     lost_s = (last - clock[-1]) * 1e-9
     lost_messages = 2 * ((last - clock[-1]) // PERIOD_NS)

@@ -94,7 +94,7 @@ def test_off_grid_stamps_at_a_varying_speed_land_on_the_distance_grid() -> None:
     assert grid.speed_m_s[2] == pytest.approx(40.0, abs=0.1)
     # the time the vehicle was at s_k, from the odometry
     np.testing.assert_allclose(grid.time_ns, np.interp(grid.s_m, s_odo, t_odo), atol=1)
-    assert resampled.bag.stamps_ns[MEASUREMENT.name] == [
+    assert resampled.bag.stamps_ns[MEASUREMENT.name].tolist() == [
         k * PERIOD_NS for k in range(grid.s_m.size)
     ]
 
