@@ -125,8 +125,15 @@ class HalfCarLinearisation:
         """X(Ω) = (iVΩ I - A)⁻¹ B(Ω), shape (n, 30), per unit input amplitude."""
         omega = np.asarray(omega_rad_m, dtype=np.float64).reshape(-1)
         B = self.input_matrix(omega, component)
-        M = 1j * self.speed_m_s * omega[:, None, None] * np.eye(N_STATE) - self.state_matrix
-        return np.asarray(np.linalg.solve(M, B[..., None])[..., 0], dtype=np.complex128)
+        out = np.empty((omega.size, N_STATE), dtype=np.complex128)
+        for first in range(0, omega.size, _SOLVE_BLOCK):  # a block of (30, 30) systems at a time
+            block = slice(first, first + _SOLVE_BLOCK)
+            M = (
+                1j * self.speed_m_s * omega[block, None, None] * np.eye(N_STATE)
+                - self.state_matrix
+            )
+            out[block] = np.linalg.solve(M, B[block, :, None])[..., 0]
+        return out
 
     def transfer_functions(
         self, omega_rad_m: ArrayLike, component: str = 'alignment'
@@ -134,6 +141,10 @@ class HalfCarLinearisation:
         """[H_y, H_ψ] (n, 2) of the leading wheelset; H_ψ in rad/m."""
         X = self.state_response(omega_rad_m, component)
         return np.asarray(X[:, [_Y1, _PSI1]], dtype=np.complex128)
+
+
+#: Frequencies solved at once by :meth:`HalfCarLinearisation.state_response` (memory bound).
+_SOLVE_BLOCK = 1024
 
 
 def _model_key(model: HalfCarModel, speed_m_s: float) -> tuple[object, ...]:

@@ -282,6 +282,13 @@ def report_markdown(report: dict[str, Any], plots: list[str]) -> str:
         f'speed {report["critical_speed_m_s"]:.1f} m/s.',
         '',
     ]
+    if report.get('sections'):
+        lines += [
+            f'Scored in {len(report["sections"])} sections of about '
+            f"{report['section_m'] / 1e3:g} km: the tables pool all of them, each section's "
+            'figures are in report.json (`sections`), and along_s.png shows the last section.',
+            '',
+        ]
     if report.get('stopped'):
         lines += [
             f'**{_who_stopped(report["stopped"])} before the end of the run** '
