@@ -1,5 +1,6 @@
 """Runs of any length: chunked simulation, section-by-section reports and their pooling."""
 
+import json
 import math
 from itertools import pairwise
 from pathlib import Path
@@ -255,3 +256,15 @@ def test_estimating_section_by_section_changes_no_verdict(
         assert four['verdict'] == one['verdict'], method
         assert four['nrmse'] == pytest.approx(one['nrmse'], rel=0.05), method
         assert four['coherence'] == pytest.approx(one['coherence'], abs=0.01), method
+
+
+def test_compare_of_a_long_bag_scores_it_in_the_same_sections(tmp_path: Path) -> None:
+    from vmv.cli import main
+
+    scenario = _scenario(**{'run.distance_m': 1500.0, 'comparator.section_m': 500.0})
+    folder, report = run_offline(scenario, tmp_path, plots=False)
+    assert len(report['sections']) == 3
+    assert main(['compare', str(folder / 'bag'), '-o', str(tmp_path / 'again')]) == 0
+    again = json.loads((tmp_path / 'again' / 'report.json').read_text())
+    _assert_close(again['sections'], report['sections'], rel=1e-12)
+    _assert_close(again['estimators'], report['estimators'], rel=1e-12)
