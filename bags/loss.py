@@ -72,8 +72,9 @@ class LossCounter:
         if period_ns <= 0 or expected <= 0:
             raise BagError(f'period_ns and expected must be > 0, got {period_ns} and {expected}')
         self._first_ns, self._period_ns, self._expected = first_ns, period_ns, expected
-        # one flag per grid sample (bounded: a byte a sample, not a Python int per stamp)
-        self._seen = np.zeros(expected, dtype=bool)
+        # one flag per grid sample seen so far (a byte a sample, not a Python int per stamp),
+        # grown as stamps arrive: a damaged stamp may claim a grid of any length
+        self._seen = np.zeros(min(expected, 1024), dtype=bool)
         self._seen_count = 0
         self._received = 0
         self._out_of_order = 0
@@ -103,9 +104,17 @@ class LossCounter:
         if remainder or not 0 <= k < self._expected:
             self._off_grid += 1
             return
+        self._reserve(k + 1)
         if not self._seen[k]:
             self._seen[k] = True
             self._seen_count += 1
+
+    def _reserve(self, size: int) -> None:
+        """Flags for the first ``size`` samples (doubling, at most the expected samples)."""
+        if size > self._seen.size:
+            grown = np.zeros(min(self._expected, max(size, 2 * self._seen.size)), dtype=bool)
+            grown[: self._seen.size] = self._seen
+            self._seen = grown
 
     def add_many(self, stamps_ns: ArrayLike) -> None:
         """Account for messages with stamps ``stamps_ns`` (n,) arrived in that order; the same
@@ -126,6 +135,8 @@ class LossCounter:
         on_grid = (remainder == 0) & (k >= 0) & (k < self._expected)
         self._off_grid += int(stamps.size - np.count_nonzero(on_grid))
         fresh = np.unique(k[on_grid])
+        if fresh.size:
+            self._reserve(int(fresh[-1]) + 1)
         fresh = fresh[~self._seen[fresh]]
         self._seen[fresh] = True
         self._seen_count += int(fresh.size)
