@@ -172,31 +172,9 @@ def simulate_run(
     sensor: AxleSensor,
     vertical: VerticalWheelset,
 ) -> RunRecord:
-    """Simulate the wheelset laterally and vertically over the track; apply the sensor model."""
-    n = run.samples
-    stamps_ns = np.arange(n, dtype=np.int64) * run.period_ns
-    step_s = run.period_ns * 1e-9
-    s_m = np.asarray(run.speed_m_s * stamps_ns * 1e-9, dtype=np.float64)
-    rails = track.sample(s_m)
-    states = vehicle.simulate(run.speed_m_s, step_s, rails.alignment_m)
-    substeps = vertical.substeps(step_s)
-    fine_s_m = run.speed_m_s * step_s * np.arange((n - 1) * substeps + 1) / substeps
-    vertical_states = vertical.simulate(step_s / substeps, track.level_m(fine_s_m))[::substeps]
-    measured, vertical_measured = sensor.measure(states, vertical_states, step_s=step_s)
-    measured_s_m, measured_speed_m_s = sensor.odometry(s_m, run.speed_m_s)
-    return _record(
-        run,
-        vehicle,
-        vertical,
-        stamps_ns,
-        s_m,
-        rails,
-        states,
-        vertical_states,
-        (measured, vertical_measured),
-        (measured_s_m, measured_speed_m_s),
-        vehicle.critical_speed_m_s(),
-    )
+    """Simulate the wheelset laterally and vertically over the track; apply the sensor model
+    (the run as one chunk of :func:`simulate_run_chunks`)."""
+    return next(simulate_run_chunks(run, track, vehicle, sensor, vertical, run.samples))
 
 
 def _record(

@@ -163,21 +163,37 @@ class AxleSensor:
             )
         )
 
+    @property
+    def noise_std(self) -> NDArray[np.float64]:
+        """White-noise standard deviations of [y, ψ, ẏ, ψ̇], shape (4,)."""
+        return np.array(
+            [
+                self.lateral_noise_std_m,
+                self.yaw_noise_std_rad,
+                self.lateral_rate_noise_std_m_s,
+                self.yaw_rate_noise_std_rad_s,
+            ]
+        )
+
+    @property
+    def bias(self) -> NDArray[np.float64]:
+        """Constant biases of [y, ψ, ẏ, ψ̇], shape (4,)."""
+        return np.array([self.lateral_bias_m, self.yaw_bias_rad, 0.0, 0.0])
+
+    @property
+    def drift_terms(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        """(random-walk intensity, Gauss-Markov std, correlation time) of y and of ψ."""
+        return (
+            (self.lateral_drift_m_per_sqrt_s, self.lateral_drift_std_m, self.lateral_drift_time_s),
+            (self.yaw_drift_rad_per_sqrt_s, self.yaw_drift_std_rad, self.yaw_drift_time_s),
+        )
+
     def drift(self, samples: int, step_s: float) -> NDArray[np.float64]:
         """Drift r + g of [y, ψ] at t_k = k T, k < ``samples``, shape (samples, 2) [m, rad]."""
         positive('step_s', step_s)
         normals = np.random.default_rng([self.seed, 1]).standard_normal((4, samples))
         out = np.empty((samples, 2))
-        for j, (walk, std, time) in enumerate(
-            (
-                (
-                    self.lateral_drift_m_per_sqrt_s,
-                    self.lateral_drift_std_m,
-                    self.lateral_drift_time_s,
-                ),
-                (self.yaw_drift_rad_per_sqrt_s, self.yaw_drift_std_rad, self.yaw_drift_time_s),
-            )
-        ):
+        for j, (walk, std, time) in enumerate(self.drift_terms):
             out[:, j] = random_walk(normals[2 * j], step_s, walk)
             out[:, j] += gauss_markov(normals[2 * j + 1], step_s, std, time)
         return out
@@ -194,16 +210,7 @@ class AxleSensor:
         displacement is what an axle-box sensor integrates; its rate is noise-free.
         """
         rng = np.random.default_rng(self.seed)
-        std = np.array(
-            [
-                self.lateral_noise_std_m,
-                self.yaw_noise_std_rad,
-                self.lateral_rate_noise_std_m_s,
-                self.yaw_rate_noise_std_rad_s,
-            ]
-        )
-        bias = np.array([self.lateral_bias_m, self.yaw_bias_rad, 0.0, 0.0])
-        lateral = states + bias + rng.standard_normal(states.shape) * std
+        lateral = states + self.bias + rng.standard_normal(states.shape) * self.noise_std
         vertical = vertical_states.copy()
         vertical[:, 0] += rng.standard_normal(vertical.shape[0]) * self.vertical_noise_std_m
         if self.drifts:

@@ -60,16 +60,7 @@ class SensorStream:
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Measured lateral (c, 4) and vertical (c, 2) of the next chunk of c samples."""
         s = self.sensor
-        std = np.array(
-            [
-                s.lateral_noise_std_m,
-                s.yaw_noise_std_rad,
-                s.lateral_rate_noise_std_m_s,
-                s.yaw_rate_noise_std_rad_s,
-            ]
-        )
-        bias = np.array([s.lateral_bias_m, s.yaw_bias_rad, 0.0, 0.0])
-        lateral = states + bias + self._lateral.standard_normal(states.shape) * std
+        lateral = states + s.bias + self._lateral.standard_normal(states.shape) * s.noise_std
         vertical = vertical_states.copy()
         vertical[:, 0] += (
             self._vertical.standard_normal(vertical.shape[0]) * s.vertical_noise_std_m
@@ -82,12 +73,7 @@ class SensorStream:
     def _drift_chunk(self, count: int) -> NDArray[np.float64]:
         s, h = self.sensor, self.step_s
         out = np.empty((count, 2))
-        for j, (walk, std, time) in enumerate(
-            (
-                (s.lateral_drift_m_per_sqrt_s, s.lateral_drift_std_m, s.lateral_drift_time_s),
-                (s.yaw_drift_rad_per_sqrt_s, s.yaw_drift_std_rad, s.yaw_drift_time_s),
-            )
-        ):
+        for j, (walk, std, time) in enumerate(s.drift_terms):
             increments = walk * math.sqrt(h) * self._drift[2 * j].standard_normal(count)
             if self._measured == 0:
                 increments[0] = 0.0
