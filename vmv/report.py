@@ -26,8 +26,9 @@ from vmv.errors import PipelineError, VehicleStoppedError
 from vmv.estimators import BatchEstimate, equivalent_wheelset, model_description
 from vmv.grid_span import GridSpan, SpanBuffer, section_windows
 from vmv.messages import stop_status
+from vmv.pooling import pooled_estimators
 from vmv.scenario import Scenario
-from vmv.scoring import SectionScore, pooled_estimators, score_section
+from vmv.scoring import SectionScore, score_section
 
 __all__ = [
     'build_report',

@@ -53,9 +53,9 @@ from vmv.estimators import (
 from vmv.grid_span import GridSpan, Section
 from vmv.scenario import Scenario
 
-__all__ = ['SectionScore', 'pooled_estimators', 'score_section', 'trust_windows']
+__all__ = ['CHANNELS', 'SectionScore', 'score_section', 'trust_windows', 'unobserved_entry']
 
-_CHANNELS = ('alignment', 'gauge', 'level')
+CHANNELS = ('alignment', 'gauge', 'level')
 
 
 def _whole_cycles(s_m: NDArray[np.float64], wavelength_m: float | None) -> NDArray[np.bool_]:
@@ -215,7 +215,7 @@ def _truth_sums(truth: NDArray[np.float64], spacing_m: float) -> dict[str, BandS
     }
 
 
-def _unobserved_entry(sums: BandSums, rule: VerdictRule) -> dict[str, Any]:
+def unobserved_entry(sums: BandSums, rule: VerdictRule) -> dict[str, Any]:
     """A band of a quantity the method does not estimate: 'fail' wherever the truth has signal."""
     rms = math.sqrt(sums.truth_sq / sums.n)
     reference = math.sqrt(sums.reference_sq / sums.reference_n)
@@ -296,11 +296,11 @@ def score_section(scenario: Scenario, window: GridSpan, section: Section) -> Sec
                 )
             except EstimatorError as error:  # this method cannot model this run: say so
                 entry: dict[str, Any] = {'source': source, 'unavailable': str(error)}
-                for channel in _CHANNELS:
+                for channel in CHANNELS:
                     sums = _truth_sums(truths[channel][cycles[channel]], spacing)
                     score.sums[method, channel], score.observed[method, channel] = sums, False
                     entry[channel] = {
-                        'bands': {b: _unobserved_entry(s, rule) for b, s in sums.items()}
+                        'bands': {b: unobserved_entry(s, rule) for b, s in sums.items()}
                     }
                     if channel != 'alignment':
                         entry[channel] = {'observable': False} | entry[channel]
@@ -309,11 +309,11 @@ def score_section(scenario: Scenario, window: GridSpan, section: Section) -> Sec
         results[method] = result
         estimates = {'alignment': result.alignment_m[steady], 'level': result.level_m[steady]}
         entry = {'source': source}
-        for channel in _CHANNELS:
+        for channel in CHANNELS:
             keep = cycles[channel]
             if channel == 'gauge':
                 sums = _truth_sums(gauge[keep], spacing)
-                bands = {b: _unobserved_entry(s, rule) for b, s in sums.items()}
+                bands = {b: unobserved_entry(s, rule) for b, s in sums.items()}
             else:
                 sums = band_sums(truths[channel][keep], estimates[channel][keep], spacing, BANDS)
                 bands = {b: band_entry(s, rule) for b, s in sums.items()}
@@ -369,66 +369,3 @@ def score_section(scenario: Scenario, window: GridSpan, section: Section) -> Sec
         forcing, window.state_lateral_m[steady], alignment, window.left_m[steady], spacing
     )
     return score
-
-
-def _pooled_sections_200m(parts: list[dict[str, Any]]) -> dict[str, Any]:
-    return {
-        'section_m': parts[0]['section_m'],
-        'truth_std_m': [v for p in parts for v in p['truth_std_m']],
-        'estimate_std_m': [v for p in parts for v in p['estimate_std_m']],
-        'max_std_error_m': max(p['max_std_error_m'] for p in parts),
-        'max_relative_std_error': max(p['max_relative_std_error'] for p in parts),
-    }
-
-
-def pooled_estimators(scores: list[SectionScore]) -> dict[str, Any]:
-    """The report's ``estimators`` of a run of several sections: their figures pooled."""
-    rule = VerdictRule()
-    out: dict[str, Any] = {}
-    for method, last in scores[-1].estimators.items():
-        entry: dict[str, Any] = {'source': last['source']}
-        reasons = [s.estimators[method].get('unavailable') for s in scores]
-        reason = next((r for r in reasons if r), None)
-        if reason:
-            entry['unavailable'] = reason
-        for channel in _CHANNELS:
-            total: dict[str, BandSums] = {}
-            for score in scores:
-                for band, sums in score.sums[method, channel].items():
-                    total[band] = total[band] + sums if band in total else sums
-            observed = not reason and all(s.observed[method, channel] for s in scores)
-            bands = {
-                band: band_entry(sums, rule) if observed else _unobserved_entry(sums, rule)
-                for band, sums in total.items()
-            }
-            entry[channel] = {'bands': bands}
-            if channel != 'alignment':
-                entry[channel] = {'observable': observed} | entry[channel]
-        if not reason:
-            alignment = entry['alignment']
-            parts = [
-                s.estimators[method]['alignment']['sections_200m']
-                for s in scores
-                if 'sections_200m' in s.estimators[method]['alignment']
-            ]
-            if parts:
-                alignment['sections_200m'] = _pooled_sections_200m(parts)
-            if method in scores[-1].within:
-                inside = sum(s.within[method][0] for s in scores)
-                alignment['within_2_sigma'] = inside / sum(s.within[method][1] for s in scores)
-            if method in scores[-1].nis:
-                entry['health'] = nis_health(np.concatenate([s.nis[method] for s in scores]))
-            for channel in ('alignment', 'level'):
-                if (method, channel) in scores[-1].forcing:
-                    estimated = sum(s.forcing[method, channel][0] for s in scores)
-                    true = sum(s.forcing[method, channel][1] for s in scores)
-                    ratio = estimated / true
-                    entry[channel]['forcing'] = last[channel]['forcing'] | {
-                        'amplitude_ratio': abs(ratio),
-                        'phase_rad': math.atan2(ratio.imag, ratio.real),
-                    }
-        entry['alignment']['windows'] = [
-            w for s in scores for w in s.estimators[method]['alignment']['windows']
-        ]
-        out[method] = entry
-    return out

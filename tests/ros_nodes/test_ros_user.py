@@ -213,7 +213,7 @@ def test_replay_publishes_at_once_into_one_subscriber(tmp_path: Path, listener: 
         m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
         for _, m in listener.received['/track/truth']
     ]
-    period = read_run_bag(bag).stamps_ns['/track/truth'][1]
+    period = int(read_run_bag(bag).stamps_ns['/track/truth'][1])
     # a subscriber that matched during the first messages gets the rest, in order, to the end
     assert 0 < len(stamps) <= samples
     assert stamps == sorted(stamps)
@@ -234,7 +234,7 @@ def test_replay_waits_for_the_subscribers_asked_for_and_plays_the_topics_asked_f
     assert listener.received['/vehicle/measurement'] == []
     # start offset and loop: two passes over the last second of the recording
     listener.received['/track/truth'].clear()
-    offset_s = (samples - 1) * read_run_bag(bag).stamps_ns['/track/truth'][1] * 1e-9 - 1.0
+    offset_s = (samples - 1) * int(read_run_bag(bag).stamps_ns['/track/truth'][1]) * 1e-9 - 1.0
     looping = _node(
         'vmv.cli',
         'replay',
