@@ -10,6 +10,7 @@ non-physical values are rejected here, before anything starts.
 import dataclasses
 import math
 import re
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -29,7 +30,7 @@ from sim_core.full_car import FullCarParams
 from sim_core.half_car import HalfCarParams
 from sim_core.random_track import RandomTrack
 from sim_core.track import TrackModel
-from sim_core.vehicles import VehicleModel, vehicle_kind, vehicle_names
+from sim_core.vehicles import VehicleModel, run_chunks, vehicle_kind, vehicle_names
 from vmv.errors import ScenarioError
 from vmv.estimators import estimator_names, streaming_names
 from vmv.kinematic_section import KinematicSection
@@ -147,6 +148,7 @@ class ComparatorParams:
     output_dir: str = 'runs'
     idle_timeout_s: float = 10.0
     transient_s: float = 0.0
+    section_m: float = 10000.0
 
     def __post_init__(self) -> None:
         if not self.output_dir:
@@ -157,6 +159,8 @@ class ComparatorParams:
             )
         if not (math.isfinite(self.transient_s) and self.transient_s >= 0):
             raise ScenarioError(f'comparator.transient_s must be >= 0, got {self.transient_s!r}')
+        if not (math.isfinite(self.section_m) and self.section_m >= 500.0):
+            raise ScenarioError(f'comparator.section_m must be >= 500 m, got {self.section_m!r}')
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -231,6 +235,7 @@ _RANGES: dict[str, tuple[float, float]] = {
     'estimator.model_friction_error': (-0.9, 10.0),
     'estimator.model_mass_error': (-0.9, 10.0),
     'comparator.transient_s': (0.0, 1e5),
+    'comparator.section_m': (500.0, 1e7),
 }
 
 
@@ -335,6 +340,15 @@ class Scenario:
     def simulate(self) -> RunRecord:
         """Run the vehicle over the track (the one core call of the simulator)."""
         return self.build_vehicle().simulate(self.run, self.track_input(), self.sensor)
+
+    def simulate_chunks(self, chunk_samples: int) -> tuple[int, str, Iterator[RunRecord]]:
+        """The run's samples, why it stopped early ('' if it did not) and its record in
+        consecutive chunks of ``chunk_samples`` samples, the same numbers as :meth:`simulate`
+        (:func:`sim_core.vehicles.run_chunks`: a vehicle that simulates chunk by chunk, as the
+        linear wheelset, in the memory of one chunk; the others as a whole, handed out in chunks)."""
+        return run_chunks(
+            self.build_vehicle(), self.run, self.track_input(), self.sensor, chunk_samples
+        )
 
     def track_input(self) -> TrackModel:
         """The track the vehicle runs over (``track_model`` selects the section)."""

@@ -235,6 +235,8 @@ DESCRIPTIONS: dict[str, str] = {
     'comparator.output_dir': 'folder that receives the run folder <scenario>/',
     'comparator.idle_timeout_s': 'wall time without messages after which the comparator '
     'finalises the run with whatever is missing counted as dropped [s]',
+    'comparator.section_m': 'length of the sections a report is computed over [m]: a longer '
+    'run (from 1.5 sections) gets its metrics per section and pooled over all',
     'comparator.transient_s': 'simulated time left out of the evaluation (transient) [s]; the '
     'evaluation also starts after the track run-in',
     'pipeline.real_time_factor': 'simulated seconds per wall-clock second (0: unpaced)',

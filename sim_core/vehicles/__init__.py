@@ -21,16 +21,19 @@ from typing import Any
 
 from sim_core.vehicles.model import (
     AlignmentResponse,
+    ChunkedVehicle,
     CriticalSpeeds,
     EstimatorVehicle,
     LinearTrackInput,
     ModelError,
     VehicleModel,
     WheelsetLinearisation,
+    run_chunks,
 )
 
 __all__ = [
     'AlignmentResponse',
+    'ChunkedVehicle',
     'CriticalSpeeds',
     'EstimatorVehicle',
     'LinearTrackInput',
@@ -39,6 +42,7 @@ __all__ = [
     'VehicleModel',
     'WheelsetLinearisation',
     'register_vehicle',
+    'run_chunks',
     'vehicle_kind',
     'vehicle_names',
 ]

@@ -6,11 +6,12 @@ estimators' model is the wheelset itself with the model errors (its mass, its pr
 and its friction coefficient; a conical wheel has no contact table to differ).
 """
 
+from collections.abc import Iterator
 from dataclasses import dataclass, replace
 from typing import Any
 
 from sim_core.linear_wheelset import LinearWheelset
-from sim_core.run import RunParams, RunRecord, simulate_run
+from sim_core.run import RunParams, RunRecord, simulate_run, simulate_run_chunks
 from sim_core.sensor import AxleSensor
 from sim_core.vehicles.model import CriticalSpeeds, ModelError, WheelsetLinearisation
 from sim_core.vertical_wheelset import VerticalWheelset
@@ -27,6 +28,11 @@ class LinearWheelsetVehicle:
 
     def simulate(self, run: RunParams, track: Any, sensor: AxleSensor) -> RunRecord:
         return simulate_run(run, track, self.wheelset, sensor, self.vertical)
+
+    def simulate_chunks(
+        self, run: RunParams, track: Any, sensor: AxleSensor, chunk_samples: int
+    ) -> Iterator[RunRecord]:
+        return simulate_run_chunks(run, track, self.wheelset, sensor, self.vertical, chunk_samples)
 
     def critical_speeds(self) -> CriticalSpeeds:
         return CriticalSpeeds(self.wheelset.critical_speed_m_s())

@@ -10,8 +10,9 @@ real measuring vehicle's model differs from the vehicle.
 """
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -22,12 +23,14 @@ from sim_core.sensor import AxleSensor
 
 __all__ = [
     'AlignmentResponse',
+    'ChunkedVehicle',
     'CriticalSpeeds',
     'EstimatorVehicle',
     'LinearTrackInput',
     'ModelError',
     'VehicleModel',
     'WheelsetLinearisation',
+    'run_chunks',
 ]
 
 
@@ -118,6 +121,33 @@ class VehicleModel(Protocol):
     def estimator_vehicle(self, error: ModelError) -> EstimatorVehicle:
         """The linear descriptions of this vehicle as the estimators model it, with ``error``."""
         ...
+
+
+@runtime_checkable
+class ChunkedVehicle(Protocol):
+    """A vehicle that simulates a run chunk by chunk, in the memory of one chunk."""
+
+    def simulate_chunks(
+        self, run: RunParams, track: Any, sensor: AxleSensor, chunk_samples: int
+    ) -> Iterator[RunRecord]:
+        """The run's record in consecutive chunks of ``chunk_samples`` samples."""
+        ...
+
+
+def run_chunks(
+    vehicle: VehicleModel, run: RunParams, track: Any, sensor: AxleSensor, chunk_samples: int
+) -> tuple[int, str, Iterator[RunRecord]]:
+    """The run's samples, why it stopped early ('' if it did not) and its record in chunks of
+    ``chunk_samples``: chunk by chunk for a :class:`ChunkedVehicle`, else simulated whole and
+    handed out in chunks (the same numbers either way)."""
+    if isinstance(vehicle, ChunkedVehicle):
+        return run.samples, '', vehicle.simulate_chunks(run, track, sensor, chunk_samples)
+    record = vehicle.simulate(run, track, sensor)
+    parts = (
+        record.take(first, min(record.samples, first + chunk_samples))
+        for first in range(0, record.samples, chunk_samples)
+    )
+    return record.samples, record.stopped, parts
 
 
 @dataclass(frozen=True, slots=True, eq=False)
