@@ -6,12 +6,14 @@ loops. SIGINT and SIGTERM (Ctrl-C, ``ros2 launch`` shutting down) do not kill a 
 they set a stop event, the node ends its run cleanly (last status, bag, report) and exits 0.
 """
 
+import os
 import signal
 import sys
 import threading
 import time
 from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
+from pathlib import Path
 from types import FrameType
 from typing import Any, Protocol
 
@@ -24,7 +26,19 @@ from rclpy.signals import SignalHandlerOptions
 
 from ros_nodes.convert import node_help
 
-__all__ = ['Pacer', 'Source', 'all_acked', 'init_node', 'run_source', 'spinning', 'wait_for']
+__all__ = [
+    'FASTDDS_PROFILES',
+    'Pacer',
+    'Source',
+    'all_acked',
+    'init_node',
+    'run_source',
+    'spinning',
+    'wait_for',
+]
+
+#: Fast DDS XML defaults of the nodes: short reliable-protocol timers (the file says why).
+FASTDDS_PROFILES = Path(__file__).with_name('fastdds_profiles.xml')
 
 
 class Source(Protocol):
@@ -39,8 +53,10 @@ def init_node(argv: list[str] | None) -> threading.Event:
     """``rclpy.init`` with vmv's own SIGINT/SIGTERM handling; the returned event is set on either.
 
     rclpy's handlers would shut the context down at once, so a node could no longer publish its
-    last status nor log; vmv's let the node finish its run and exit with status 0.
+    last status nor log; vmv's let the node finish its run and exit with status 0. Fast DDS
+    reads :data:`FASTDDS_PROFILES` unless ``FASTRTPS_DEFAULT_PROFILES_FILE`` names another file.
     """
+    os.environ.setdefault('FASTRTPS_DEFAULT_PROFILES_FILE', str(FASTDDS_PROFILES))
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     stop = threading.Event()
 

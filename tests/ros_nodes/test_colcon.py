@@ -74,6 +74,7 @@ def test_colcon_build_installs_nodes_where_ros2_run_looks(tmp_path: Path) -> Non
         assert f'usage: {node}' in result.stdout
         assert 'run.speed_m_s' in result.stdout
     assert (prefix / 'share' / 'virtual_measurement_vehicle' / 'config' / 'demo.yaml').is_file()
+    assert (site / 'ros_nodes' / 'fastdds_profiles.xml').is_file()  # the nodes' Fast DDS timers
     share = prefix / 'share' / 'virtual_measurement_vehicle'
     for shipped in (
         'config/cases/true_christiansen_60.yaml',
