@@ -17,7 +17,6 @@ sample that arrived; it is reported as ``stopped: interrupted at s = ... m``, ex
 import json
 import sys
 import time
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -53,7 +52,7 @@ from ros_nodes.convert import (
     node_help,
     vehicle_id,
 )
-from ros_nodes.pacing import init_node
+from ros_nodes.pacing import init_node, spin_until
 from vmv.errors import PipelineError
 from vmv.messages import RECORDER_STATUS, stopped_samples
 from vmv.report import loss_summary, run_samples, stop_of, write_report
@@ -163,12 +162,14 @@ class ComparatorNode(Node):
             if topic == DIAGNOSTICS.name and all(s.hardware_id != self.vehicle for s in statuses):
                 return  # another vehicle's (or another tool's) statuses
             self.recorder.write(topic, data)
+            stamp = -1
             if counter is not None:
                 stamp = stamp_from_cdr(data)
                 counter.add(stamp)
                 self._last_stamp_ns[topic] = max(self._last_stamp_ns[topic], stamp)
             elif topic == CLOCK.name:
-                self._clock_ns = max(self._clock_ns, stamp_from_cdr(data))
+                stamp = stamp_from_cdr(data)
+                self._clock_ns = max(self._clock_ns, stamp)
             elif statuses:
                 self._end_if_stopped(statuses)
                 self.estimator_reported |= any(
@@ -177,6 +178,8 @@ class ComparatorNode(Node):
             self.last_message_s = time.monotonic()
             if self.first_message_s is None:
                 self.first_message_s = self.last_message_s
+            if stamp >= (self.run_samples - 1) * self.scenario.run.period_ns:
+                _ = self.complete  # a last sample: if it completes the run, this is when
 
         return record
 
@@ -309,12 +312,16 @@ def main(argv: list[str] | None = None) -> int:
         executor = EventsExecutor(context=node.context)
         executor.add_node(node)
         timeout = node.scenario.comparator.idle_timeout_s
-        while not stop.is_set() and not node.complete and node.idle_s() < timeout:
-            executor.spin_once(timeout_sec=0.1)
+        started = node  # (not None from here on, for the closures)
+        spin_until(
+            executor,
+            node,
+            lambda: stop.is_set() or started.complete or started.idle_s() >= timeout,
+        )
         # the estimator's flush and final status, the simulator's last diagnostics may be in
         # flight: wait for the estimator's status (at most 5 s), then a little more
-        _settle(executor, 5.0, lambda: node.estimator_reported)
-        _settle(executor, 1.0 if stop.is_set() else 0.3)
+        spin_until(executor, node, lambda: started.estimator_reported, timeout_s=5.0)
+        spin_until(executor, node, lambda: False, timeout_s=1.0 if stop.is_set() else 0.3)
         if stop.is_set():
             node.interrupted()
         node.finalize()
@@ -328,12 +335,6 @@ def main(argv: list[str] | None = None) -> int:
             node.release()
         rclpy.try_shutdown()
     return 0
-
-
-def _settle(executor: Any, seconds: float, done: Callable[[], bool] = lambda: False) -> None:
-    deadline = time.monotonic() + seconds
-    while time.monotonic() < deadline and not done():
-        executor.spin_once(timeout_sec=0.05)
 
 
 if __name__ == '__main__':

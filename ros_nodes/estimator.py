@@ -28,7 +28,7 @@ from ros_nodes.convert import (
     node_help,
     vehicle_id,
 )
-from ros_nodes.pacing import init_node
+from ros_nodes.pacing import init_node, spin_until
 from vmv.estimators import streaming_estimator
 from vmv.messages import estimate_record, estimator_status, stopped_samples
 
@@ -145,12 +145,9 @@ def main(argv: list[str] | None = None) -> int:
         node = EstimatorNode()
         executor = EventsExecutor(context=node.context)
         executor.add_node(node)
-        while not stop.is_set() and not node.done:
-            executor.spin_once(timeout_sec=0.1)
+        spin_until(executor, node, lambda: stop.is_set() or node.done)
         if not node.done:  # stopped by a signal: the simulator's last status may be in flight
-            deadline = time.monotonic() + 0.5
-            while time.monotonic() < deadline and not node.done:
-                executor.spin_once(timeout_sec=0.05)
+            spin_until(executor, node, lambda: node.done, timeout_s=0.5)
             node.finish(wait_s=2.0)
         return 0
     except ValueError as error:

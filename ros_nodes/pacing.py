@@ -23,6 +23,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.publisher import Publisher
 from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 
 from ros_nodes.convert import node_help
 
@@ -33,6 +34,7 @@ __all__ = [
     'all_acked',
     'init_node',
     'run_source',
+    'spin_until',
     'spinning',
     'wait_for',
 ]
@@ -87,6 +89,41 @@ def spinning(node: Node) -> Iterator[None]:
         done.set()
         thread.join(timeout=5.0)
         executor.shutdown(timeout_sec=1.0)
+
+
+def spin_until(
+    executor: Any,
+    node: Node,
+    done: Callable[[], bool],
+    timeout_s: float | None = None,
+    poll_s: float = 0.02,
+) -> bool:
+    """Run ``node``'s callbacks on ``executor`` until ``done()`` (checked every ``poll_s`` by a
+    timer) or ``timeout_s``; True if done.
+
+    The callbacks run inside the executor's own loop (``spin_until_future_complete``), not one
+    ``spin_once`` call per message: on a loaded machine every ``spin_once`` of the
+    EventsExecutor waited for a scheduler wake-up, so the estimator drained a backlog of 4000
+    samples in 2.6-6 s instead of 0.15 s (the same CPU time per message, 7-14 us).
+    """
+    if done():
+        return True
+    finished = Future()
+
+    def check() -> None:
+        if done() and not finished.done():
+            finished.set_result(True)
+
+    timer = node.create_timer(poll_s, check)
+    deadline = None if timeout_s is None else time.monotonic() + timeout_s
+    try:
+        # in slices: the EventsExecutor handles nothing with timeout_sec=None (rclpy 7.1.6)
+        while not finished.done() and (deadline is None or time.monotonic() < deadline):
+            left = 1.0 if deadline is None else min(1.0, max(deadline - time.monotonic(), 0.0))
+            executor.spin_until_future_complete(finished, timeout_sec=left)
+    finally:
+        node.destroy_timer(timer)
+    return finished.done() or done()
 
 
 def wait_for(

@@ -48,6 +48,19 @@ Neither reaches issue 17's 1000× with a 1e-6 m trajectory (bench on a quiet mac
 simulated s per wall s for ROS34PW2 at five times the tolerances, 4.8e-7 m from the reference
 over 10 s; 410-460 for DOPRI5, 5.7e-8 m), and the ROS34PW2 loop takes up to a minute to compile
 (once: numba's cache).
+Where ROS34PW2's time goes (issue 17's profile, same case at five times the default tolerances,
+CPU time): 8 434 accepted and 1 214 rejected steps (13 %), ≈ 4.3 µs each: four right-hand sides
+at ≈ 0.56 µs, ≈ 0.7 µs of Jacobian refreshes (16 contact evaluations every eight steps and after
+every rejection), ≈ 1.3 µs of LU factorisations, solves and the rest. The contact-point jumps are
+not the main cost (steps below 1.5 ms cover 8 % of the time, 18 % of the steps): between them the
+steps stay near 2.6 ms, held by the order-3 accuracy, the error led by the spin deviations β,
+the frame roll and the wheelset yaws. Measured ways out, none enough: refreshing the Jacobian
+every 32 steps saves 5 % of the time but doubles the error (1.4e-6 m: a stale W costs steps and
+accuracy), never refreshing it 12 000 steps and 3.3e-6 m; an atol of 1e-3 rad/s on β (which the
+lateral motion hardly feels) 7 233 steps, 6.9e-7 m, ≈ 590×; loosening the frame and vertical
+states too 6 409 steps but 1.4e-6 m. Reaching 1000× with 1e-6 m needs both fewer steps (a
+higher-order method or a quasi-static β) and a cheaper step (the inlined right-hand side of
+``_integrate``, LU reuse while h changes little), not tolerance tuning.
 Not chosen: a smoothed (cubic-spline) table, measured: the steps hardly grew (the table's jumps
 are genuine) and the model moved by 4e-8 m. Not tried: a quasi-static wheelset, since the
 creep-damped lateral and yaw modes (≈ 720 1/s) carry the motion itself.
