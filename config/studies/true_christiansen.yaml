@@ -1,17 +1,20 @@
 # Seed 002's parameter study (True & Christiansen) on the project's half car: centreline and gauge
 # irregularities of wavelength 2.5-35 m and amplitude 1-6 mm at 30 m/s (below the critical speed)
-# and 60 m/s (100 s of transient, as in the paper), every estimator scored on each run.
+# and 60 m/s, every estimator scored on each run.
 # Amplitudes are those of the left rail, as in the paper: a gauge case moves the rails in
-# opposition, so its gauge varies by twice the amplitude. Each run is evaluated after its
-# transient (20 s at 30 m/s, 100 s at 60 m/s) over 1500 m (at least 42 forcing cycles).
+# opposition, so its gauge varies by twice the amplitude. Each run is evaluated after 100 s of
+# transient at both speeds (the paper's figure for 60 m/s; it outlasts the vehicle's least damped
+# lateral mode, the car-body sway at 0.2 Hz decaying as exp(-0.052 t): after 100 s 0.6 % of it is
+# left, after the 20 s used before 35 %), over 1500 m (at least 42 forcing cycles).
 # `vmv sweep config/studies/true_christiansen.yaml --workers 2`; report.md lists the paper's
-# cases beside the project's.
+# cases beside the project's. config/studies/true_christiansen_bands.yaml follows the gauge
+# motions on a finer wavelength grid (where the paper's rows fall next to a change of motion).
 study:
   name: true_christiansen
   base: ../cases/true_christiansen_pipeline.yaml
   axes:
     speed:
-      - {label: 30, run.speed_m_s: 30.0, comparator.transient_s: 20.0, run.distance_m: 2100.0}
+      - {label: 30, run.speed_m_s: 30.0, comparator.transient_s: 100.0, run.distance_m: 4500.0}
       - {label: 60, run.speed_m_s: 60.0, comparator.transient_s: 100.0, run.distance_m: 7500.0}
     wavelength_m: [2.5, 5.0, 7.5, 10.0, 12.5, 15.0, 17.5, 20.0, 22.5, 25.0, 27.5, 30.0, 32.5, 35.0]
     amplitude_m: [0.001, 0.0025, 0.004, 0.005, 0.0055, 0.006]
