@@ -15,8 +15,6 @@ import numpy as np
 import pytest
 
 from sim_core.stability import lateral_states, least_damped_mode, linearise
-from vmv.full_car_run import full_car_model
-from vmv.half_car_run import half_car_model
 from vmv.shipped import resolve_case
 from vmv.study import load_study
 
@@ -30,7 +28,7 @@ def test_the_transient_outlasts_the_least_damped_lateral_mode(vehicle: str) -> N
     scenarios = {task.scenario().run.speed_m_s: task.scenario() for task in study.tasks}
     assert sorted(scenarios) == [30.0, 60.0]
     for speed, scenario in scenarios.items():
-        model = half_car_model(scenario) if vehicle == 'half_car' else full_car_model(scenario)
+        model = scenario.build_vehicle().model  # type: ignore[attr-defined]
         jacobian = linearise(model, speed)[0]
         keep = lateral_states(model)
         lateral = jacobian if keep is None else jacobian[np.ix_(keep, keep)]
