@@ -1,0 +1,308 @@
+"""Unscented (cubature) Kalman filter and Rauch–Tung–Striebel smoother on the nonlinear half car.
+
+The vehicle is the reduced nonlinear lateral half car of :mod:`inverse.half_car_lateral` (the
+simulator's contact table and creep law, quasi-static vertical contact), the track the German
+shaping filter of :mod:`inverse.shaping` as augmented state, as in
+:mod:`inverse.kalman_state_space`: z = [x (18), a, a', d₁ … d_M, b_ψ, (b_y)] with the delay
+register d_j = a(s − jΔs) feeding the trailing wheelset a wheelbase L later (linear
+interpolation between cells), the biases random walks. One step moves every sigma point's
+vehicle over Δt = Δs/V with the alignment under each wheelset linear in time over the step
+(:func:`inverse.half_car_lateral.propagate`), the track by its exact discrete shaping filter, and
+adds the process noise: the shaping noise, white noise on the wheelsets' lateral and yaw rates
+(the reduced model's error against the simulator, measured: see :class:`UnscentedParams`) and on
+the register. The measurement (leading wheelset y, ψ plus biases) is linear, so the update is
+the Kalman update. The smoother is the unscented RTS smoother (Särkkä, IEEE TAC 53, 2008): gain
+G_k = C_{k+1} P⁻_{k+1}⁻¹ from the cross-covariance of the sigma points before and after the step.
+
+Why this method (measured on the seed-002 cases, S1002/60E1 and the DTU table): the measurement
+y, ψ is precise (0.1 mm, 0.05 mrad) and the posterior of the wheelset's displacement relative to
+the rails is narrow (a fraction of a millimetre), so the posterior is close to Gaussian and a
+sigma-point filter captures the contact's nonlinearity over that width; the cubature rule (2n
+equally weighted points at ±√n σ, no negative weight) keeps the covariance positive for the
+30-dimensional state. A particle smoother would need far more than 2n = 60 vehicles to cover a
+30-dimensional state, and moving-horizon estimation a nonlinear solve per sample; at 60 reduced
+vehicles a kilometre costs seconds (``bench/estimators.py``).
+
+Bad input: a contact table the state leaves (the posterior mean of a wheelset's displacement
+relative to the rails beyond the table) or a non-finite state ends the estimate; the result then
+holds the samples before it, with the reason and the distance (:attr:`UnscentedResult.stop_reason`).
+Memory: the smoother keeps the filtered and predicted covariances and the gain of every sample,
+3 (n × n) doubles per sample (≈ 22 kB at n = 30: 175 MB for 2 km at 0.25 m).
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.linalg import solve_continuous_lyapunov
+
+from inverse.errors import EstimatorError, require_positive
+from inverse.half_car_lateral import N_LATERAL_STATE, LateralHalfCar, propagate
+from inverse.kalman import discretise
+from inverse.shaping import GERMAN_LOW_A, shaping_filter
+
+__all__ = ['UnscentedParams', 'UnscentedResult', 'unscented_smooth']
+
+Array = NDArray[np.float64]
+_HALF = N_LATERAL_STATE // 2
+# indices in x of the wheelsets' lateral and yaw rates
+_RATES = np.array([_HALF + 0, _HALF + 1, _HALF + 2, _HALF + 3])
+
+
+@dataclass(frozen=True, slots=True, kw_only=True, eq=False)
+class UnscentedParams:
+    """Vehicle, grid, sensor noise, track prior, model noise and sensor-bias walks.
+
+    ``lateral_rate_noise_m_s`` and ``yaw_rate_noise_rad_s`` are the std of the white noise added
+    to each wheelset's lateral and yaw rate per step: the reduced model's one-step error against
+    the simulator (1.6e-3 m/s and 4.5e-3 rad/s on S1002 at 30 m/s and 0.25 m, mostly the
+    Hertz vibration the quasi-static contact does not have).
+    """
+
+    vehicle: LateralHalfCar
+    spacing_m: float
+    lateral_noise_std_m: float
+    yaw_noise_std_rad: float
+    spectrum_a: float = GERMAN_LOW_A
+    lateral_rate_noise_m_s: float = 1.6e-3
+    yaw_rate_noise_rad_s: float = 4.5e-3
+    register_noise_per_sqrt_m: float = 1e-6
+    yaw_bias_walk_rad_per_sqrt_m: float = 1e-7
+    yaw_bias_std_rad: float = 1e-4
+    lateral_bias_walk_m_per_sqrt_m: float | None = None
+    lateral_bias_std_m: float = 1e-4
+    substeps: int = 4
+
+    def __post_init__(self) -> None:
+        require_positive(
+            self,
+            'spacing_m',
+            'lateral_noise_std_m',
+            'yaw_noise_std_rad',
+            'spectrum_a',
+            'lateral_rate_noise_m_s',
+            'yaw_rate_noise_rad_s',
+            'register_noise_per_sqrt_m',
+            'yaw_bias_walk_rad_per_sqrt_m',
+            'yaw_bias_std_rad',
+            'lateral_bias_std_m',
+        )
+        if self.substeps < 1:
+            raise EstimatorError(f'substeps must be >= 1, got {self.substeps!r}')
+        if self.vehicle.wheelbase_m < self.spacing_m:
+            raise EstimatorError(
+                f'the wheelbase ({self.vehicle.wheelbase_m} m) must be at least one spacing '
+                f'({self.spacing_m} m)'
+            )
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class UnscentedResult:
+    """Smoothed alignment [m], its std, the filtered alignment, NIS, and the smoothed mean and std
+    of the leading wheelset's displacement relative to the track (its contact's position), each
+    (n,) with n the samples before a stop; ``stop_reason`` '' for a complete record, else why the
+    estimate ended at ``stop_s_m``."""
+
+    alignment_m: Array
+    alignment_std_m: Array
+    filtered_alignment_m: Array
+    nis: Array
+    relative_m: Array
+    relative_std_m: Array
+    stop_reason: str
+    stop_s_m: float
+
+
+@dataclass(frozen=True, slots=True)
+class _Layout:
+    n: int  # state dimension
+    a: int  # index of a
+    cells: int  # register length
+    lag: float  # L / Δs
+    bias: int  # index of b_ψ (b_y follows when modelled)
+
+
+def _layout(params: UnscentedParams) -> _Layout:
+    lag = params.vehicle.wheelbase_m / params.spacing_m
+    cells = math.floor(lag) + 1
+    biases = 1 + int(params.lateral_bias_walk_m_per_sqrt_m is not None)
+    a = N_LATERAL_STATE
+    return _Layout(n=a + 2 + cells + biases, a=a, cells=cells, lag=lag, bias=a + 2 + cells)
+
+
+def _track_matrices(params: UnscentedParams) -> tuple[Array, Array, Array]:
+    """Discrete shaping filter (Φ_w, Q_w) over one spacing and its stationary covariance."""
+    F_t, G_t = shaping_filter(params.spectrum_a)
+    Phi, Q = discretise(F_t, G_t[:, None], params.spacing_m)
+    stationary = solve_continuous_lyapunov(F_t, -np.outer(G_t, G_t))
+    return Phi, Q, stationary
+
+
+def _prior(params: UnscentedParams, layout: _Layout, stationary: Array) -> tuple[Array, Array]:
+    """Initial mean (the vehicle at rest on a straight track) and covariance."""
+    P = np.zeros((layout.n, layout.n))
+    vehicle = np.full(N_LATERAL_STATE, 1e-8)
+    vehicle[: _HALF] = 1e-6  # 1 mm / 1 mrad at the start
+    P[:N_LATERAL_STATE, :N_LATERAL_STATE] = np.diag(vehicle)
+    a = layout.a
+    P[a : a + 2, a : a + 2] = stationary
+    register = a + 2 + np.arange(layout.cells)
+    P[np.ix_(register, register)] = stationary[0, 0]  # a start on a straight piece of track
+    P[register, a] = P[a, register] = stationary[0, 0]
+    P[layout.bias, layout.bias] = params.yaw_bias_std_rad**2
+    if params.lateral_bias_walk_m_per_sqrt_m is not None:
+        P[layout.bias + 1, layout.bias + 1] = params.lateral_bias_std_m**2
+    return np.zeros(layout.n), P
+
+
+def _process_noise(params: UnscentedParams, layout: _Layout, Q_w: Array) -> Array:
+    Q = np.zeros((layout.n, layout.n))
+    rates = np.array([params.lateral_rate_noise_m_s, params.yaw_rate_noise_rad_s] * 2)
+    Q[_RATES, _RATES] = rates**2
+    a = layout.a
+    Q[a : a + 2, a : a + 2] = Q_w
+    register = a + 2 + np.arange(layout.cells)
+    Q[register, register] = params.register_noise_per_sqrt_m**2 * params.spacing_m
+    Q[layout.bias, layout.bias] = params.yaw_bias_walk_rad_per_sqrt_m**2 * params.spacing_m
+    if params.lateral_bias_walk_m_per_sqrt_m is not None:
+        Q[layout.bias + 1, layout.bias + 1] = (
+            params.lateral_bias_walk_m_per_sqrt_m**2 * params.spacing_m
+        )
+    return Q
+
+
+def _step(
+    points: Array, params: UnscentedParams, layout: _Layout, Phi_w: Array
+) -> Array:
+    """Move sigma points (p, n) over one spacing (a copy)."""
+    a, cells, lag = layout.a, layout.cells, layout.lag
+    out = points.copy()
+    track_next = points[:, a : a + 2] @ Phi_w.T
+
+    def at(j: int) -> Array:  # a(s_k - jΔs): cell 0 is a_k itself, cell j the register's d_j
+        return np.asarray(points[:, a if j == 0 else a + 1 + j])
+
+    j0, frac = math.floor(lag), lag - math.floor(lag)
+    trail_now = (1.0 - frac) * at(j0) + frac * at(j0 + 1) if j0 + 1 <= cells else at(j0)
+    trail_next = (1.0 - frac) * at(j0 - 1) + frac * at(j0)
+    lead = np.ascontiguousarray(np.stack([points[:, a], track_next[:, 0]], axis=1))
+    trail = np.ascontiguousarray(np.stack([trail_now, trail_next], axis=1))
+    vehicle = np.ascontiguousarray(points[:, :N_LATERAL_STATE])
+    v = params.vehicle
+    propagate(
+        vehicle, lead, trail, params.spacing_m / v.par[0], params.substeps, v.mass,
+        v.stiffness, v.damping, v.tables, v.u0_m, 1.0 / v.step_m, v.par,
+    )  # fmt: skip
+    out[:, :N_LATERAL_STATE] = vehicle
+    out[:, a : a + 2] = track_next
+    register = a + 2
+    out[:, register + 1 : register + cells] = points[:, register : register + cells - 1]
+    out[:, register] = points[:, a]
+    return out
+
+
+def _sigma_points(mean: Array, P: Array) -> Array:
+    """The cubature points mean ± √n columns of chol(P), (2n, n)."""
+    n = mean.size
+    try:
+        S = np.linalg.cholesky(P)
+    except np.linalg.LinAlgError:  # rounding: lift the spectrum's negative tail
+        w, V = np.linalg.eigh(0.5 * (P + P.T))
+        S = V * np.sqrt(np.maximum(w, 0.0))
+    spread = math.sqrt(n) * S.T
+    return np.concatenate([mean + spread, mean - spread])
+
+
+def unscented_smooth(
+    params: UnscentedParams, lateral_m: ArrayLike, yaw_rad: ArrayLike
+) -> UnscentedResult:
+    """Cubature filter and RTS smoother over a whole record on the uniform grid.
+
+    Parameters
+    ----------
+    lateral_m, yaw_rad : (n,) measured y [m] and ψ [rad] of the leading wheelset, one per spacing
+    """
+    y = np.asarray(lateral_m, dtype=np.float64)
+    psi = np.asarray(yaw_rad, dtype=np.float64)
+    if y.ndim != 1 or y.shape != psi.shape or y.size < 2:
+        raise EstimatorError(
+            f'lateral_m and yaw_rad must be 1-D of equal length >= 2, got {y.shape}, {psi.shape}'
+        )
+    if not (np.all(np.isfinite(y)) and np.all(np.isfinite(psi))):
+        raise EstimatorError('lateral_m and yaw_rad must be finite')
+    layout = _layout(params)
+    n = layout.n
+    Phi_w, Q_w, stationary = _track_matrices(params)
+    Q = _process_noise(params, layout, Q_w)
+    H = np.zeros((2, n))
+    H[0, 0] = H[1, 1] = H[1, layout.bias] = 1.0
+    if params.lateral_bias_walk_m_per_sqrt_m is not None:
+        H[0, layout.bias + 1] = 1.0
+    R = np.diag([params.lateral_noise_std_m**2, params.yaw_noise_std_rad**2])
+    low, high = params.vehicle.u_range_m
+    samples = y.size
+    m_f, m_p = np.empty((samples, n)), np.empty((samples, n))
+    P_f, P_p, gain = (np.empty((samples, n, n)) for _ in range(3))
+    nis = np.empty(samples)
+    mean, P = _prior(params, layout, stationary)
+    stop_reason, stop = '', samples
+    for k in range(samples):
+        m_p[k], P_p[k] = mean, P
+        innovation = np.array([y[k], psi[k]]) - H @ mean
+        S = H @ P @ H.T + R
+        K = np.linalg.solve(S, H @ P).T
+        nis[k] = innovation @ np.linalg.solve(S, innovation)
+        mean = mean + K @ innovation
+        P = P - K @ S @ K.T
+        P = 0.5 * (P + P.T)
+        m_f[k], P_f[k] = mean, P
+        relative = (mean[0] - mean[layout.a], mean[2] - mean[layout.a + 2 + math.floor(layout.lag)])
+        if not (np.all(np.isfinite(mean)) and np.all(np.isfinite(P))):
+            stop_reason, stop = 'the state became non-finite', k
+            break
+        if not all(low < u < high for u in relative):
+            stop_reason = (
+                f'a wheelset left the contact table (relative displacement '
+                f'{max(relative, key=abs) * 1e3:.2f} mm, table {low * 1e3:.1f}…{high * 1e3:.1f} mm)'
+            )
+            stop = k
+            break
+        if k == samples - 1:
+            break
+        points = _sigma_points(mean, P)
+        moved = _step(points, params, layout, Phi_w)
+        mean_next = moved.mean(axis=0)
+        d_before, d_after = points - mean, moved - mean_next
+        C = d_before.T @ d_after / points.shape[0]
+        P_next = d_after.T @ d_after / points.shape[0] + Q
+        gain[k] = np.linalg.solve(P_next, C.T).T
+        mean, P = mean_next, P_next
+    if stop < 2:
+        raise EstimatorError(f'the unscented filter stopped at its start: {stop_reason}')
+    last = stop - 1 if stop_reason else samples - 1
+    count = last + 1
+    alignment, variance = np.empty(count), np.empty(count)
+    relative, relative_std = np.empty(count), np.empty(count)
+    e = np.zeros(n)
+    e[0], e[layout.a] = 1.0, -1.0
+    m_s, P_s = m_f[last].copy(), P_f[last].copy()
+    for k in range(last, -1, -1):
+        if k < last:
+            G = gain[k]
+            m_s = m_f[k] + G @ (m_s - m_p[k + 1])
+            P_s = P_f[k] + G @ (P_s - P_p[k + 1]) @ G.T
+        alignment[k] = m_s[layout.a]
+        variance[k] = P_s[layout.a, layout.a]
+        relative[k] = m_s[0] - m_s[layout.a]
+        relative_std[k] = math.sqrt(max(float(e @ P_s @ e), 0.0))
+    return UnscentedResult(
+        alignment_m=alignment,
+        alignment_std_m=np.sqrt(np.maximum(variance, 0.0)),
+        filtered_alignment_m=m_f[:count, layout.a].copy(),
+        nis=nis[:count],
+        relative_m=relative,
+        relative_std_m=relative_std,
+        stop_reason=stop_reason,
+        stop_s_m=(stop if stop_reason else samples - 1) * params.spacing_m,
+    )
