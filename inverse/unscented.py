@@ -65,8 +65,8 @@ class UnscentedParams:
     lateral_noise_std_m: float
     yaw_noise_std_rad: float
     spectrum_a: float = GERMAN_LOW_A
-    lateral_rate_noise_m_s: float = 1.6e-3
-    yaw_rate_noise_rad_s: float = 4.5e-3
+    lateral_rate_noise_m_s: float = 8e-3
+    yaw_rate_noise_rad_s: float = 2.25e-2
     register_noise_per_sqrt_m: float = 1e-6
     yaw_bias_walk_rad_per_sqrt_m: float = 1e-7
     yaw_bias_std_rad: float = 1e-4

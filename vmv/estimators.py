@@ -8,6 +8,7 @@
 | kalman | yes | augmented-state Kalman filter with fixed-lag smoothing (estimator.kalman_lag_m) |
 | kalman_rts | no | the same filter with the full Rauch–Tung–Striebel smoother over the run |
 | kalman_full | no | steady-state Kalman/RTS on the vehicle's full linearised state space (inverse/kalman_state_space.py) |
+| unscented_rts | no | cubature Kalman/RTS smoother on the nonlinear lateral half car (inverse/unscented.py, vmv/unscented_run.py) |
 
 A method's batch result is what its streaming form publishes (the streaming estimator is run over
 the recorded measurement), so a report's recomputed methods compare like with like. Every method
@@ -71,7 +72,15 @@ __all__ = [
     'streaming_estimator',
 ]
 
-METHOD_NAMES = ('raw', 'kinematic', 'wiener', 'kalman', 'kalman_rts', 'kalman_full')
+METHOD_NAMES = (
+    'raw',
+    'kinematic',
+    'wiener',
+    'kalman',
+    'kalman_rts',
+    'kalman_full',
+    'unscented_rts',
+)
 STREAMING = ('raw', 'kinematic', 'kalman')
 #: Amplitude of the wheelset relative to the rails at which the Kalman filter's equivalent linear
 #: wheelset takes the half car's conicity [m].
@@ -311,8 +320,12 @@ def batch_estimate(
         return _replay(
             streaming_estimator(scenario, 'kalman'), scenario, lateral_m, yaw_rad, vertical_m
         )
-    if method in ('kalman_rts', 'kalman_full'):
-        if method == 'kalman_rts':
+    if method in ('kalman_rts', 'kalman_full', 'unscented_rts'):
+        if method == 'unscented_rts':  # the nonlinear smoother (vmv/unscented_run.py)
+            from vmv.unscented_run import unscented_estimate
+
+            result = unscented_estimate(scenario, lateral_m, yaw_rad)
+        elif method == 'kalman_rts':
             result: Any = kalman_smooth(_kalman_params(scenario, 0), lateral_m, yaw_rad)
         else:
             state_space = StateSpaceKalmanParams.from_parts(
