@@ -8,13 +8,20 @@ before it starts: a vehicle without the half car's contact table (the linear whe
 a single wheelset, a creep law it does not model, a track spectrum other than the German one. A
 divergence ends the estimate: the method is then reported unavailable with the reason and the
 distance, never a NaN estimate.
+
+On a random track the prior and the model noise follow the track's class: the German spectrum
+of its level scaled by ``random_track.alignment_scale`` (amplitude A scale²), and the wheelsets'
+rate noise — the reduced model's error, which grows with the motion — by the same scale (at
+0.05 of the default, the smoother agrees with ``kalman_full`` on a 0.1 mm sinusoid where the
+half car is linear; at the default it shrinks such a track toward zero).
 """
 
+import math
+from dataclasses import replace
 from typing import Any
 
-from numpy.typing import NDArray
-
 import numpy as np
+from numpy.typing import NDArray
 
 from inverse.errors import EstimatorError
 from inverse.half_car_lateral import LateralHalfCar
@@ -36,7 +43,7 @@ def unscented_params(scenario: Any) -> UnscentedParams:
             f'unscented_rts models the half car on its contact table; vehicle_model {vehicle!r} '
             f'is not one (use one of {_MODELLED_VEHICLES})'
         )
-    a = GERMAN_LOW_A
+    a, scale = GERMAN_LOW_A, 1.0
     if scenario.track_model == 'random':
         spectrum = scenario.random_track.spectrum
         if spectrum != 'german':
@@ -45,17 +52,26 @@ def unscented_params(scenario: Any) -> UnscentedParams:
                 f'{spectrum!r} cannot be represented'
             )
         a = GERMAN_HIGH_A if scenario.random_track.level == 'high' else GERMAN_LOW_A
+        scale = scenario.random_track.alignment_scale * math.sqrt(a / GERMAN_LOW_A)
+        a *= scenario.random_track.alignment_scale**2
+        if scale <= 0.0:
+            raise EstimatorError('random_track.alignment_scale must be > 0 for unscented_rts')
     from vmv.estimators import _half_car_models, estimator_half_car
 
     speed = scenario.run.speed_m_s
     model = _half_car_models(*estimator_half_car(scenario))[0].model
     walks = SensorBiasWalks.from_sensor(scenario.sensor, speed)
     lateral_noise, yaw_noise = modelled_noise(scenario.sensor)
-    return UnscentedParams(
+    defaults = UnscentedParams(
         vehicle=LateralHalfCar.from_half_car(model, speed),
         spacing_m=scenario.estimator_params('kinematic').spacing_m,
         lateral_noise_std_m=lateral_noise,
         yaw_noise_std_rad=yaw_noise,
+    )
+    return replace(
+        defaults,
+        lateral_rate_noise_m_s=defaults.lateral_rate_noise_m_s * scale,
+        yaw_rate_noise_rad_s=defaults.yaw_rate_noise_rad_s * scale,
         spectrum_a=a,
         yaw_bias_walk_rad_per_sqrt_m=walks.yaw_walk_rad_per_sqrt_m,
         yaw_bias_std_rad=walks.yaw_std_rad,
