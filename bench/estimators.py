@@ -6,7 +6,9 @@ extended Kalman filter (yaw bias and conicity estimated; the issue asks for <= 5
 ``kalman_push_lag40_us`` one streaming push with fixed-lag smoothing over 40 samples (10 m);
 ``kalman_smooth_1km_s`` the forward filter and RTS smoother over a 1 km run at 0.25 m;
 ``wiener_1km_s`` the Wiener deconvolution of the same run; ``kalman_build_ms`` building the
-filter (its Φ, ∂Φ/∂γ and Q tables).
+filter (its Φ, ∂Φ/∂γ and Q tables); ``unscented_rts_s_per_km`` the unscented filter and
+smoother on the nonlinear half car (inverse/unscented.py) per simulated kilometre, on 1 km of
+the shipped ``german_low_30_half_car_s1002`` case, one core (goal <= 10 s/km).
 """
 
 import argparse
@@ -15,6 +17,7 @@ import timeit
 from dataclasses import replace
 
 from inverse.kalman import KalmanEstimator, KalmanFilter, KalmanParams, kalman_smooth
+from inverse.unscented import unscented_smooth
 from inverse.wiener import WienerParams, deconvolve
 from vmv.scenario import scenario_from_flat
 
@@ -75,6 +78,7 @@ def main(argv: list[str] | None = None) -> int:
     figures['wiener_1km_s'] = min(
         timeit.repeat(lambda: deconvolve(wiener, y, psi), number=1, repeat=args.repeat)
     )
+    figures['unscented_rts_s_per_km'] = _unscented_s_per_km()
     print(f'Kalman filter build (Φ, ∂Φ/∂γ, Q tables): {figures["kalman_build_ms"]:.1f} ms')
     print(f'one EKF step, 8 states (goal <= 50 µs): {figures["kalman_step_us"]:.1f} µs')
     print(f'one KF step, 7 states, fixed conicity: {figures["kalman_step_fixed_us"]:.1f} µs')
@@ -83,9 +87,28 @@ def main(argv: list[str] | None = None) -> int:
         f'filter + RTS smoother, 1 km ({y.size} samples): {figures["kalman_smooth_1km_s"]:.3f} s'
     )
     print(f'Wiener deconvolution, 1 km: {figures["wiener_1km_s"] * 1e3:.1f} ms')
+    print(
+        f'unscented RTS smoother, half car (goal <= 10 s/km): {figures["unscented_rts_s_per_km"]:.2f} s/km'
+    )
     if args.json:
         print(json.dumps(figures))
     return 0
+
+
+def _unscented_s_per_km() -> float:
+    """Seconds per simulated km of the unscented smoother on the S1002 half car (best of 2)."""
+    from vmv.scenario import load_scenario
+    from vmv.shipped import resolve_case
+    from vmv.unscented_run import unscented_params
+
+    base = load_scenario(resolve_case('german_low_30_half_car_s1002'))
+    scenario = scenario_from_flat({**base.flat(), 'run.distance_m': 1000.0})
+    record = scenario.simulate()
+    y, psi = record.measured[:, 0], record.measured[:, 1]
+    params = unscented_params(scenario)
+    unscented_smooth(params, y[:50], psi[:50])  # compile the kernels outside the timing
+    seconds = min(timeit.repeat(lambda: unscented_smooth(params, y, psi), number=1, repeat=2))
+    return seconds / (scenario.run.distance_m / 1000.0)
 
 
 if __name__ == '__main__':

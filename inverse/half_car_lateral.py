@@ -167,7 +167,9 @@ def _wheelset(
         xi_y = (y_rate - V * psi) * cosd / V
         spin = (-s * omega * sind + psi_rate * cosd) / V
         fx = -k11[side] * xi_x
-        fy = -G * ab[side] * (row[side, _C22] * xi_y + math.sqrt(ab[side]) * row[side, _C23] * spin)
+        fy = (
+            -G * ab[side] * (row[side, _C22] * xi_y + math.sqrt(ab[side]) * row[side, _C23] * spin)
+        )
         total = math.hypot(fx, fy)
         if total > 0.0:  # Shen–Hedrick–Elkins
             mu_n = mu * n

@@ -143,7 +143,7 @@ def _prior(params: UnscentedParams, layout: _Layout, stationary: Array) -> tuple
     """Initial mean (the vehicle at rest on a straight track) and covariance."""
     P = np.zeros((layout.n, layout.n))
     vehicle = np.full(N_LATERAL_STATE, 1e-8)
-    vehicle[: _HALF] = 1e-6  # 1 mm / 1 mrad at the start
+    vehicle[:_HALF] = 1e-6  # 1 mm / 1 mrad at the start
     P[:N_LATERAL_STATE, :N_LATERAL_STATE] = np.diag(vehicle)
     a = layout.a
     P[a : a + 2, a : a + 2] = stationary
@@ -172,9 +172,7 @@ def _process_noise(params: UnscentedParams, layout: _Layout, Q_w: Array) -> Arra
     return Q
 
 
-def _step(
-    points: Array, params: UnscentedParams, layout: _Layout, Phi_w: Array
-) -> Array:
+def _step(points: Array, params: UnscentedParams, layout: _Layout, Phi_w: Array) -> Array:
     """Move sigma points (p, n) over one spacing (a copy)."""
     a, cells, lag = layout.a, layout.cells, layout.lag
     out = points.copy()
@@ -257,14 +255,17 @@ def unscented_smooth(
         P = P - K @ S @ K.T
         P = 0.5 * (P + P.T)
         m_f[k], P_f[k] = mean, P
-        relative = (mean[0] - mean[layout.a], mean[2] - mean[layout.a + 2 + math.floor(layout.lag)])
+        contact = (
+            mean[0] - mean[layout.a],
+            mean[2] - mean[layout.a + 2 + math.floor(layout.lag)],
+        )
         if not (np.all(np.isfinite(mean)) and np.all(np.isfinite(P))):
             stop_reason, stop = 'the state became non-finite', k
             break
-        if not all(low < u < high for u in relative):
+        if not all(low < u < high for u in contact):
             stop_reason = (
                 f'a wheelset left the contact table (relative displacement '
-                f'{max(relative, key=abs) * 1e3:.2f} mm, table {low * 1e3:.1f}…{high * 1e3:.1f} mm)'
+                f'{max(contact, key=abs) * 1e3:.2f} mm, table {low * 1e3:.1f}…{high * 1e3:.1f} mm)'
             )
             stop = k
             break

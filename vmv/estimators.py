@@ -321,12 +321,13 @@ def batch_estimate(
             streaming_estimator(scenario, 'kalman'), scenario, lateral_m, yaw_rad, vertical_m
         )
     if method in ('kalman_rts', 'kalman_full', 'unscented_rts'):
+        result: Any
         if method == 'unscented_rts':  # the nonlinear smoother (vmv/unscented_run.py)
             from vmv.unscented_run import unscented_estimate
 
             result = unscented_estimate(scenario, lateral_m, yaw_rad)
         elif method == 'kalman_rts':
-            result: Any = kalman_smooth(_kalman_params(scenario, 0), lateral_m, yaw_rad)
+            result = kalman_smooth(_kalman_params(scenario, 0), lateral_m, yaw_rad)
         else:
             state_space = StateSpaceKalmanParams.from_parts(
                 vehicle=state_space_vehicle(scenario),

@@ -30,7 +30,7 @@ from inverse.shaping import GERMAN_HIGH_A, GERMAN_LOW_A
 from inverse.unscented import UnscentedParams, UnscentedResult, unscented_smooth
 from inverse.wiener import modelled_noise
 
-__all__ = ['unscented_params', 'unscented_estimate']
+__all__ = ['unscented_estimate', 'unscented_params']
 
 _MODELLED_VEHICLES = ('half_car', 'full_car')
 

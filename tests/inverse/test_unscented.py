@@ -144,7 +144,7 @@ def test_refuses_what_it_cannot_represent(half_car_scenario: Scenario) -> None:
         unscented_params(scenario_from_flat({**flat, 'half_car.creep_law': 'polach'}))
     fra = {**flat, 'track_model': 'random', 'random_track.spectrum': 'fra'}
     fra['random_track.level'] = '3'
-    with pytest.raises(EstimatorError, match="random_track.spectrum 'fra'"):
+    with pytest.raises(EstimatorError, match=r"random_track\.spectrum 'fra'"):
         unscented_params(scenario_from_flat(fra))
     params = unscented_params(half_car_scenario)
     with pytest.raises(EstimatorError, match='finite'):
@@ -166,6 +166,7 @@ def test_divergence_ends_the_estimate_with_reason_and_distance(
     assert 'left the contact table' in result.stop_reason
     assert result.stop_s_m == pytest.approx(300 * params.spacing_m, abs=5 * params.spacing_m)
     assert result.alignment_m.size == round(result.stop_s_m / params.spacing_m)
-    assert np.all(np.isfinite(result.alignment_m)) and np.all(np.isfinite(result.alignment_std_m))
+    assert np.all(np.isfinite(result.alignment_m))
+    assert np.all(np.isfinite(result.alignment_std_m))
     with pytest.raises(EstimatorError, match=r'stopped at s = 7\d\.\d m'):
         unscented_estimate(half_car_scenario, y, psi)
