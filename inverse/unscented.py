@@ -1,4 +1,4 @@
-"""Unscented (cubature) Kalman filter and Rauch–Tung–Striebel smoother on the nonlinear half car.
+"""Unscented Kalman filter and Rauch–Tung–Striebel smoother on the nonlinear half car.
 
 The vehicle is the reduced nonlinear lateral half car of :mod:`inverse.half_car_lateral` (the
 simulator's contact table and creep law, quasi-static vertical contact), the track the German
@@ -17,11 +17,15 @@ G_k = C_{k+1} P⁻_{k+1}⁻¹ from the cross-covariance of the sigma points befo
 Why this method (measured on the seed-002 cases, S1002/60E1 and the DTU table): the measurement
 y, ψ is precise (0.1 mm, 0.05 mrad) and the posterior of the wheelset's displacement relative to
 the rails is narrow (a fraction of a millimetre), so the posterior is close to Gaussian and a
-sigma-point filter captures the contact's nonlinearity over that width; the cubature rule (2n
-equally weighted points at ±√n σ, no negative weight) keeps the covariance positive for the
-30-dimensional state. A particle smoother would need far more than 2n = 60 vehicles to cover a
-30-dimensional state, and moving-horizon estimation a nonlinear solve per sample; at 60 reduced
-vehicles a kilometre costs seconds (``bench/estimators.py``).
+sigma-point filter captures the contact's nonlinearity over that width. The scaled unscented
+transform (Julier 2002; 2n + 1 points at ±α√n σ, weights W₀ = 1 − 1/α², Wᵢ = 1/(2α²n), β = 2)
+with α = 0.5 is used: measured D1 NRMSE (3–8 m band) on ``german_low_30_half_car_s1002`` 0.217
+(0.516) with the cubature rule (α = 1: points at ±5.5 σ for n = 30, where the contact's
+curvature over that width blurs the estimate), 0.181 (0.454) at α = 0.5, 0.183 (0.452) at 0.3
+and 0.238 (0.557) at 0.15 (a large negative W₀); on ``german_low_30_half_car`` (DTU table)
+0.364 at α = 1 and 0.302 at 0.5. A particle smoother would need far more than 2n + 1 = 61
+vehicles to cover a 30-dimensional state, and moving-horizon estimation a nonlinear solve per
+sample; at 61 reduced vehicles a kilometre costs seconds (``bench/estimators.py``).
 
 Bad input: a contact table the state leaves (the posterior mean of a wheelset's displacement
 relative to the rails beyond the table) or a non-finite state ends the estimate; the result then
@@ -68,6 +72,8 @@ class UnscentedParams:
     lateral_rate_noise_m_s: float = 8e-3
     yaw_rate_noise_rad_s: float = 2.25e-2
     register_noise_per_sqrt_m: float = 1e-6
+    #: the unscented transform's spread α (sigma points at ±α√n σ; module docstring)
+    spread_alpha: float = 0.5
     yaw_bias_walk_rad_per_sqrt_m: float = 1e-7
     yaw_bias_std_rad: float = 1e-4
     lateral_bias_walk_m_per_sqrt_m: float | None = None
@@ -84,6 +90,7 @@ class UnscentedParams:
             'lateral_rate_noise_m_s',
             'yaw_rate_noise_rad_s',
             'register_noise_per_sqrt_m',
+            'spread_alpha',
             'yaw_bias_walk_rad_per_sqrt_m',
             'yaw_bias_std_rad',
             'lateral_bias_std_m',
@@ -200,16 +207,25 @@ def _step(points: Array, params: UnscentedParams, layout: _Layout, Phi_w: Array)
     return out
 
 
-def _sigma_points(mean: Array, P: Array) -> Array:
-    """The cubature points mean ± √n columns of chol(P), (2n, n)."""
+def _weights(n: int, alpha: float) -> tuple[Array, Array]:
+    """Mean and covariance weights (2n + 1,) of the scaled unscented transform (β = 2)."""
+    mean = np.full(2 * n + 1, 1.0 / (2.0 * alpha * alpha * n))
+    mean[0] = 1.0 - 1.0 / (alpha * alpha)
+    covariance = mean.copy()
+    covariance[0] += 3.0 - alpha * alpha
+    return mean, covariance
+
+
+def _sigma_points(mean: Array, P: Array, alpha: float) -> Array:
+    """The points mean and mean ± α√n columns of chol(P), (2n + 1, n)."""
     n = mean.size
     try:
         S = np.linalg.cholesky(P)
     except np.linalg.LinAlgError:  # rounding: lift the spectrum's negative tail
         w, V = np.linalg.eigh(0.5 * (P + P.T))
         S = V * np.sqrt(np.maximum(w, 0.0))
-    spread = math.sqrt(n) * S.T
-    return np.concatenate([mean + spread, mean - spread])
+    spread = alpha * math.sqrt(n) * S.T
+    return np.concatenate([mean[None, :], mean + spread, mean - spread])
 
 
 def unscented_smooth(
@@ -244,6 +260,7 @@ def unscented_smooth(
     P_f, P_p, gain = (np.empty((samples, n, n)) for _ in range(3))
     nis = np.empty(samples)
     mean, P = _prior(params, layout, stationary)
+    w_mean, w_cov = _weights(n, params.spread_alpha)
     stop_reason, stop = '', samples
     for k in range(samples):
         m_p[k], P_p[k] = mean, P
@@ -271,12 +288,12 @@ def unscented_smooth(
             break
         if k == samples - 1:
             break
-        points = _sigma_points(mean, P)
+        points = _sigma_points(mean, P, params.spread_alpha)
         moved = _step(points, params, layout, Phi_w)
-        mean_next = moved.mean(axis=0)
+        mean_next = w_mean @ moved
         d_before, d_after = points - mean, moved - mean_next
-        C = d_before.T @ d_after / points.shape[0]
-        P_next = d_after.T @ d_after / points.shape[0] + Q
+        C = (d_before * w_cov[:, None]).T @ d_after
+        P_next = (d_after * w_cov[:, None]).T @ d_after + Q
         gain[k] = np.linalg.solve(P_next, C.T).T
         mean, P = mean_next, P_next
     if stop < 2:

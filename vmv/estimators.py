@@ -8,7 +8,7 @@
 | kalman | yes | augmented-state Kalman filter with fixed-lag smoothing (estimator.kalman_lag_m) |
 | kalman_rts | no | the same filter with the full Rauch–Tung–Striebel smoother over the run |
 | kalman_full | no | steady-state Kalman/RTS on the vehicle's full linearised state space (inverse/kalman_state_space.py) |
-| unscented_rts | no | cubature Kalman/RTS smoother on the nonlinear lateral half car (inverse/unscented.py, vmv/unscented_run.py) |
+| unscented_rts | no | unscented Kalman/RTS smoother on the nonlinear lateral half car (inverse/unscented.py, vmv/unscented_run.py) |
 
 A method's batch result is what its streaming form publishes (the streaming estimator is run over
 the recorded measurement), so a report's recomputed methods compare like with like. Every method
