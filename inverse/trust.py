@@ -27,7 +27,16 @@ Two indicators per window of the record (200 m by default), both from the measur
    track (a flat contact, a wavelength the vehicle filters out) e_D1 is as large as the track
    itself and no method can recover it, however well its model fits.
 
-An estimate is trusted in a window when the three indicators are below the thresholds of
+4. **The nonlinear posterior** (where the nonlinear smoother of :mod:`inverse.unscented` ran),
+   provided the nonlinear model explains the measurement in the window (its own mean NIS):
+   for the smoother itself, the spread of its posterior (the RMS posterior std over the D1 RMS
+   of its estimate); for every other estimate, its disagreement with the smoother (the D1 RMS of
+   the difference over the smoother's D1 RMS). The linear NIS of indicator 1 says only that the
+   *linear* model fails, which condemns an estimate that is right for other reasons; the
+   nonlinear posterior is the truth-free proxy the estimate is judged against instead. Where it
+   is available it replaces indicators 1–3.
+
+An estimate is trusted in a window when the indicators are below the thresholds of
 :class:`TrustRule`. The thresholds are a choice, set by measurement on runs
 whose truth is known (see the rule's docstring) and reported with every report.
 """
@@ -45,6 +54,7 @@ __all__ = [
     'TrustRule',
     'nis_windows',
     'optimal_error_spectrum',
+    'reference_indicators',
     'unexplained_fraction',
     'unobservable_fraction',
     'window_slices',
@@ -64,15 +74,33 @@ class TrustRule:
     the kinematic estimates under the half car) and a best linear D1 error up to half the
     estimate's D1 RMS (the verdict's NRMSE limit). Checked on other runs by the studies'
     confusion tables (README).
+
+    With the nonlinear smoother as reference (indicator 4): its own mean NIS up to
+    ``max_reference_nis``; its own estimate trusted with a posterior spread up to
+    ``max_reference_spread``, any other with a D1 difference from it up to ``max_disagreement`` of
+    its D1 RMS (above the verdict's 0.5: the difference holds the smoother's own error). Set on
+    the 20 runs of ``config/studies/trust_random.yaml`` (README, issue 13).
     """
 
     window_m: float = 200.0
     max_nis_mean: float = 3.0
     max_unexplained: float = 0.5
     max_unobservable: float = 0.5
+    max_disagreement: float = 0.6
+    max_reference_nis: float = 3.0
+    max_reference_spread: float = 0.8
 
     def __post_init__(self) -> None:
-        require_positive(self, 'window_m', 'max_nis_mean', 'max_unexplained', 'max_unobservable')
+        require_positive(
+            self,
+            'window_m',
+            'max_nis_mean',
+            'max_unexplained',
+            'max_unobservable',
+            'max_disagreement',
+            'max_reference_nis',
+            'max_reference_spread',
+        )
 
     def trusted(self, nis_mean: float, unexplained: float, unobservable: float) -> bool:
         """The flag for one window's indicators (a NaN indicator is never trusted)."""
@@ -82,13 +110,30 @@ class TrustRule:
             and unobservable <= self.max_unobservable
         )
 
+    def trusted_by_reference(
+        self, disagreement: float, nis_mean: float, spread: float, *, is_reference: bool
+    ) -> bool:
+        """The flag from indicator 4 (a NaN indicator is never trusted); ``is_reference`` for
+        the nonlinear smoother's own estimate."""
+        close = (
+            spread <= self.max_reference_spread
+            if is_reference
+            else disagreement <= self.max_disagreement
+        )
+        return bool(nis_mean <= self.max_reference_nis and close)
+
     def describe(self) -> str:
         """The rule in words, for reports."""
         return (
-            f'trusted if, per {self.window_m:g} m window, the mean NIS of the full linear model '
-            f'is <= {self.max_nis_mean:g}, the estimate leaves <= {self.max_unexplained:.0%} of '
-            f"the measured D1 motion unexplained and the best linear estimator's D1 error is "
-            f'<= {self.max_unobservable:.0%} of the estimated D1 RMS'
+            f'trusted if, per {self.window_m:g} m window, the mean NIS of the nonlinear smoother '
+            f'is <= {self.max_reference_nis:g} and the estimate differs from its estimate by <= '
+            f'{self.max_disagreement:.0%} of its D1 RMS (the smoother itself: its posterior std '
+            f'<= {self.max_reference_spread:.0%} of that RMS); where that smoother did not run, '
+            f'if the mean NIS of the full linear model is <= {self.max_nis_mean:g}, the estimate '
+            'leaves <= '
+            f'{self.max_unexplained:.0%} of the measured D1 motion unexplained and the best '
+            f"linear estimator's D1 error is <= {self.max_unobservable:.0%} of the estimated D1 "
+            'RMS'
         )
 
 
@@ -109,6 +154,38 @@ def nis_windows(nis: Array, windows: list[slice]) -> Array:
         if finite.size:
             means[i] = float(finite.mean())
     return means
+
+
+def reference_indicators(
+    estimate_m: Array,
+    reference_m: Array,
+    reference_std_m: Array,
+    reference_nis: Array,
+    spacing_m: float,
+    windows: list[slice],
+) -> tuple[Array, Array, Array]:
+    """Per window (disagreement, reference mean NIS, reference spread) of indicator 4.
+
+    ``estimate_m`` and the nonlinear smoother's ``reference_m``, ``reference_std_m`` and
+    ``reference_nis`` are (n,) on one grid; the disagreement is the D1 RMS of their difference,
+    the spread the RMS posterior std, both over the D1 RMS of the reference (inf where it is 0).
+    """
+    estimate = np.asarray(estimate_m, dtype=np.float64)
+    reference = np.asarray(reference_m, dtype=np.float64)
+    if estimate.ndim != 1 or not (
+        estimate.shape == reference.shape == np.shape(reference_std_m) == np.shape(reference_nis)
+    ):
+        raise EstimatorError('estimate and the reference arrays must be 1-D of equal length')
+    difference = band_pass(estimate - reference, spacing_m, *BANDS['D1'])
+    reference_band = band_pass(reference, spacing_m, *BANDS['D1'])
+    std = np.asarray(reference_std_m, dtype=np.float64)
+    out = np.empty((3, len(windows)))
+    for i, window in enumerate(windows):
+        scale = float(np.sqrt(np.mean(reference_band[window] ** 2)))
+        out[0, i] = np.sqrt(np.mean(difference[window] ** 2)) / scale if scale else np.inf
+        out[2, i] = np.sqrt(np.mean(std[window] ** 2)) / scale if scale else np.inf
+    out[1] = nis_windows(np.asarray(reference_nis, dtype=np.float64), windows)
+    return out[0], out[1], out[2]
 
 
 def _respond(estimate: Array, H: NDArray[np.complex128], spacing_m: float) -> Array:

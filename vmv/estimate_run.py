@@ -39,11 +39,19 @@ from bags import (
     joints_cdr,
     odometry_cdr,
 )
+from inverse.errors import EstimatorError
 from inverse.metrics import BANDS, band_pass
 from inverse.trust import TrustRule
 from vmv.estimators import BatchEstimate, batch_estimate, nis_health
 from vmv.recording import VERTICAL, Recording
-from vmv.report import grid_values, trust_windows, vehicle_speeds, write_report
+from vmv.report import (
+    REFERENCE_METHOD,
+    grid_values,
+    steady_part,
+    trust_windows,
+    vehicle_speeds,
+    write_report,
+)
 from vmv.run_folder import bag_path
 from vmv.scenario import scenario_to_yaml
 
@@ -223,6 +231,12 @@ def _windows(
 ) -> list[dict[str, Any]]:
     """The method's 200 m windows with the truth-free trust flag (no verdict: no truth)."""
     full = result if method == 'kalman_full' else whole_estimate(recording, 'kalman_full')
+    try:  # the nonlinear posterior judges the estimate where that smoother can run
+        reference: BatchEstimate | None = (
+            result if method == REFERENCE_METHOD else whole_estimate(recording, REFERENCE_METHOD)
+        )
+    except EstimatorError:
+        reference = None
     lateral, yaw = _measured(recording)
     return trust_windows(
         recording.scenario,
@@ -231,6 +245,8 @@ def _windows(
         recording.grid.s_m[steady],
         lateral[steady],
         yaw[steady],
+        None,
+        None if reference is None else steady_part(reference, steady),
     )[method]
 
 

@@ -66,7 +66,7 @@ def plot_run(folder: Path, bag: RunBag, scenario: Scenario, report: dict[str, An
         entry = report['estimators'][method]['alignment']['bands']
         x = np.arange(len(bands)) + i * width
         nrmse = [min(entry[b]['nrmse'] or 0.0, 3.0) for b in bands]
-        coherence = [entry[b]['coherence'] for b in bands]
+        coherence = [entry[b]['coherence'] or 0.0 for b in bands]  # None: unavailable
         colours = [_COLOURS[entry[b]['verdict']] for b in bands]
         axes[0].bar(x, nrmse, width, color=colours, edgecolor='black', label=method)
         axes[1].bar(x, coherence, width, color=colours, edgecolor='black')

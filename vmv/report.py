@@ -33,6 +33,7 @@ from inverse.trust import (
     TrustRule,
     nis_windows,
     optimal_error_spectrum,
+    reference_indicators,
     unexplained_fraction,
     unobservable_fraction,
     window_slices,
@@ -53,12 +54,14 @@ from vmv.messages import stop_status
 from vmv.scenario import Scenario
 
 __all__ = [
+    'REFERENCE_METHOD',
     'build_report',
     'count_losses',
     'grid_values',
     'loss_summary',
     'report_markdown',
     'run_samples',
+    'steady_part',
     'stop_of',
     'vehicle_speeds',
     'write_report',
@@ -178,6 +181,18 @@ def _published(bag: RunBag, grid_ns: NDArray[np.int64]) -> BatchEstimate | None:
         alignment_std_m=grid_values(bag, ESTIMATE.name, 'alignment_std', grid_ns)
         if 'alignment_std' in names
         else None,
+    )
+
+
+def steady_part(result: BatchEstimate, steady: Any) -> BatchEstimate:
+    """``result`` on the evaluated samples ``steady`` only."""
+    return replace(
+        result,
+        **{
+            f.name: getattr(result, f.name)[steady]
+            for f in fields(result)
+            if isinstance(getattr(result, f.name), np.ndarray)
+        },
     )
 
 
@@ -423,6 +438,7 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
                 }
         estimators[method] = entry
     full = results['kalman_full'].nis if 'kalman_full' in results else None
+    nonlinear = results.get(REFERENCE_METHOD)
     windows = trust_windows(
         scenario,
         {method: result.alignment_m[steady] for method, result in results.items()},
@@ -431,6 +447,7 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
         lateral[steady],
         yaw[steady],
         alignment,
+        None if nonlinear is None else steady_part(nonlinear, steady),
     )
     for method, entries in windows.items():
         estimators[method]['alignment']['windows'] = entries
@@ -463,6 +480,12 @@ def build_report(bag: RunBag, scenario: Scenario, losses: dict[str, LossReport])
     }
 
 
+#: The estimator whose posterior judges the others' windows (indicator 4 of inverse/trust.py).
+REFERENCE_METHOD = 'unscented_rts'
+#: The window entries' keys of indicator 4 (inverse.trust.reference_indicators).
+_REFERENCE_KEYS = ('disagreement', 'reference_nis_mean', 'reference_spread')
+
+
 def trust_windows(
     scenario: Scenario,
     estimates: dict[str, NDArray[np.float64]],
@@ -471,10 +494,13 @@ def trust_windows(
     lateral: NDArray[np.float64],
     yaw: NDArray[np.float64],
     truth: NDArray[np.float64] | None = None,
+    reference: BatchEstimate | None = None,
 ) -> dict[str, list[dict[str, Any]]]:
     """Per method, the 200 m windows of the evaluated record (every array (n,) on its grid
     ``s_m``) with the truth-free trust flag and its indicators (inverse/trust.py), and the
-    truth-based D1 verdict of the window when ``truth`` is given ('verdict': None without)."""
+    truth-based D1 verdict of the window when ``truth`` is given ('verdict': None without).
+    ``reference``, the nonlinear smoother's estimate where it ran, judges every estimate
+    against its posterior (indicator 4) instead of the linear indicators."""
     trust = TrustRule()
     spacing = float(s_m[1] - s_m[0])
     windows = window_slices(s_m.size, spacing, trust.window_m)
@@ -489,9 +515,17 @@ def trust_windows(
     for method, estimate in estimates.items():
         unexplained = unexplained_fraction(estimate, lateral, yaw, response, spacing, windows)
         unobservable = unobservable_fraction(estimate, spectrum, spacing, windows)
+        against = (
+            None
+            if reference is None or reference.alignment_std_m is None or reference.nis is None
+            else reference_indicators(
+                estimate, reference.alignment_m, reference.alignment_std_m, reference.nis,
+                spacing, windows,
+            )
+        )  # fmt: skip
         entries = []
-        for window, nis_mean, fraction, hidden in zip(
-            windows, nis, unexplained, unobservable, strict=True
+        for i, (window, nis_mean, fraction, hidden) in enumerate(
+            zip(windows, nis, unexplained, unobservable, strict=True)
         ):
             verdict = (
                 None
@@ -500,17 +534,22 @@ def trust_windows(
                     truth[window], estimate[window], spacing, {'D1': BANDS['D1']}, rule
                 )['D1']['verdict']
             )
-            entries.append(
-                {
-                    'start_m': float(s_m[window.start]),
-                    'end_m': float(s_m[window.stop - 1] + spacing),
-                    'trusted': trust.trusted(float(nis_mean), float(fraction), float(hidden)),
-                    'verdict': verdict,
-                    'nis_mean': None if math.isnan(nis_mean) else float(nis_mean),
-                    'unexplained': float(fraction),
-                    'unobservable': float(hidden),
-                }
-            )
+            entry = {
+                'start_m': float(s_m[window.start]),
+                'end_m': float(s_m[window.stop - 1] + spacing),
+                'trusted': trust.trusted(float(nis_mean), float(fraction), float(hidden)),
+                'verdict': verdict,
+                'nis_mean': None if math.isnan(nis_mean) else float(nis_mean),
+                'unexplained': float(fraction),
+                'unobservable': float(hidden),
+            }
+            if against is not None:
+                indicators = [float(values[i]) for values in against]
+                entry['trusted'] = trust.trusted_by_reference(
+                    *indicators, is_reference=method == REFERENCE_METHOD
+                )
+                entry.update(zip(_REFERENCE_KEYS, indicators, strict=True))
+            entries.append(entry)
         out[method] = entries
     return out
 
