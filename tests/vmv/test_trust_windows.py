@@ -22,7 +22,12 @@ def _report(case: str, tmp_path: Path, **changes: Any) -> dict[str, Any]:
 def test_linear_wheelset_windows_are_trusted_where_the_model_holds(tmp_path: Path) -> None:
     report = _report('german_low_30', tmp_path, **{'run.distance_m': 1100.0})
     evaluated_m = report['distance_m'] - report['evaluated_from_m']
+    # the nonlinear smoother models the half car only: unavailable here, no windows
+    assert 'half car' in report['estimators']['unscented_rts']['unavailable']
+    assert report['estimators']['unscented_rts']['alignment']['windows'] == []
     for method, entry in report['estimators'].items():
+        if 'unavailable' in entry:
+            continue
         windows = entry['alignment']['windows']
         assert len(windows) == int(evaluated_m // 200.0), method
         for before, after in itertools.pairwise(windows):
@@ -39,14 +44,19 @@ def test_linear_wheelset_windows_are_trusted_where_the_model_holds(tmp_path: Pat
 
 
 @pytest.mark.slow
-def test_no_linear_estimate_is_trusted_where_the_linearisation_fails(tmp_path: Path) -> None:
+def test_the_nonlinear_posterior_judges_where_the_linearisation_fails(tmp_path: Path) -> None:
     """S1002 on 60E1 is nonlinear from the first millimetre: the full linear model's one-step
-    predictions fail (mean NIS well above χ²(2)'s 2) and every window is untrusted."""
+    predictions fail (mean NIS well above χ²(2)'s 2), the nonlinear smoother's do not (about 2),
+    and its posterior, not the linear NIS, decides: its own passing windows are trusted, the
+    failing linear estimates, far from it, are not."""
     report = _report('german_low_30_half_car_s1002', tmp_path, **{'run.distance_m': 1100.0})
     for method, entry in report['estimators'].items():
         windows = entry['alignment']['windows']
         assert windows, method
-        assert all(w['nis_mean'] > 4.0 and not w['trusted'] for w in windows), method
+        assert all(w['nis_mean'] > 4.0 for w in windows), method
+        assert all(w['reference_nis_mean'] < 3.0 for w in windows), method
+        for w in windows:
+            assert w['trusted'] == (w['verdict'] == 'pass'), (method, w)
 
 
 @pytest.mark.slow
