@@ -79,7 +79,10 @@ class TrustRule:
     ``max_reference_nis``; its own estimate trusted with a posterior spread up to
     ``max_reference_spread``, any other with a D1 difference from it up to ``max_disagreement`` of
     its D1 RMS (above the verdict's 0.5: the difference holds the smoother's own error). Set on
-    the 20 runs of ``config/studies/trust_random.yaml`` (README, issue 13).
+    the 20 runs of ``config/studies/trust_random.yaml`` (1080 estimator windows, 235 passing):
+    0.6 and 0.7 flag 8.5 % of the passing and 93.0 % of the failing windows (0.5 and 0.7: 19 %
+    and 95 %; 0.6 and 0.8: 6.0 % and 91.7 %; 0.7 and 0.7: 4.7 % and 88.6 %), against 67 % and
+    92 % with indicators 1-3 alone.
     """
 
     window_m: float = 200.0
@@ -88,7 +91,7 @@ class TrustRule:
     max_unobservable: float = 0.5
     max_disagreement: float = 0.6
     max_reference_nis: float = 3.0
-    max_reference_spread: float = 0.8
+    max_reference_spread: float = 0.7
 
     def __post_init__(self) -> None:
         require_positive(
