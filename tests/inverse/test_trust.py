@@ -7,12 +7,13 @@ import pytest
 from scipy.integrate import quad
 
 from inverse import EstimatorError
-from inverse.metrics import BANDS
+from inverse.metrics import BANDS, band_pass
 from inverse.shaping import german_alignment_psd, sum_of_cosines
 from inverse.trust import (
     TrustRule,
     nis_windows,
     optimal_error_spectrum,
+    reference_indicators,
     unexplained_fraction,
     unobservable_fraction,
     window_slices,
@@ -100,3 +101,35 @@ def test_windows_nis_and_the_rule() -> None:
         unexplained_fraction(
             np.zeros(N), np.zeros(N), np.zeros(N), np.zeros((3, 2)), SPACING, windows
         )
+
+
+@pytest.mark.parametrize('scale', [1.0, 0.7, 0.0])
+def test_disagreement_is_the_d1_error_relative_to_the_reference(scale: float) -> None:
+    """â = c a against the reference a: the D1 difference is |1 - c| of a's D1 RMS; the spread
+    is the posterior std over that RMS, the NIS the window mean."""
+    track = _track()
+    windows = window_slices(N, SPACING, 200.0)
+    std = np.full(N, 1e-4)
+    nis = np.full(N, 2.0)
+    nis[: N // 2] = 5.0
+    disagreement, nis_mean, spread = reference_indicators(
+        scale * track, track, std, nis, SPACING, windows
+    )
+    assert disagreement == pytest.approx(abs(1.0 - scale), abs=0.02)
+    band = band_pass(track, SPACING, *BANDS['D1'])
+    for window, value in zip(windows, spread, strict=True):
+        assert value == pytest.approx(1e-4 / np.sqrt(np.mean(band[window] ** 2)), rel=1e-9)
+    assert nis_mean[0] == pytest.approx(5.0)
+    assert nis_mean[-1] == pytest.approx(2.0)
+
+
+def test_the_reference_rule() -> None:
+    rule = TrustRule()
+    assert rule.trusted_by_reference(0.0, 2.0, 0.3, is_reference=True)
+    assert not rule.trusted_by_reference(0.0, 2.0, 0.9, is_reference=True)  # wide posterior
+    assert rule.trusted_by_reference(0.3, 2.0, 0.9, is_reference=False)  # spread: own only
+    assert not rule.trusted_by_reference(0.9, 2.0, 0.3, is_reference=False)
+    assert not rule.trusted_by_reference(0.3, 6.0, 0.3, is_reference=False)  # model fails
+    assert not rule.trusted_by_reference(math.nan, 2.0, 0.3, is_reference=False)
+    with pytest.raises(EstimatorError, match='equal length'):
+        reference_indicators(np.zeros(10), np.zeros(9), np.zeros(10), np.zeros(10), 0.25, [])
