@@ -59,9 +59,11 @@ class UnscentedParams:
     """Vehicle, grid, sensor noise, track prior, model noise and sensor-bias walks.
 
     ``lateral_rate_noise_m_s`` and ``yaw_rate_noise_rad_s`` are the std of the white noise added
-    to each wheelset's lateral and yaw rate per step: the reduced model's one-step error against
-    the simulator (1.6e-3 m/s and 4.5e-3 rad/s on S1002 at 30 m/s and 0.25 m, mostly the
-    Hertz vibration the quasi-static contact does not have).
+    to each wheelset's lateral and yaw rate per step: five times the reduced model's one-step
+    error against the simulator (1.6e-3 m/s and 4.5e-3 rad/s on S1002 at 30 m/s and 0.25 m),
+    since that error is correlated over many steps, not white. Measured on
+    ``german_low_30_half_car_s1002``: ±2σ coverage 0.77 at 1×, 0.80 at 2×, 0.90 at 4× with
+    D1 NRMSE 0.209-0.214 throughout (cubature rule).
     """
 
     vehicle: LateralHalfCar
