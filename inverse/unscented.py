@@ -30,8 +30,9 @@ sample; at 61 reduced vehicles a kilometre costs seconds (``bench/estimators.py`
 Bad input: a contact table the state leaves (the posterior mean of a wheelset's displacement
 relative to the rails beyond the table) or a non-finite state ends the estimate; the result then
 holds the samples before it, with the reason and the distance (:attr:`UnscentedResult.stop_reason`).
-Memory: the smoother keeps the filtered and predicted covariances and the gain of every sample,
-3 (n × n) doubles per sample (≈ 22 kB at n = 30: 175 MB for 2 km at 0.25 m).
+Memory: the smoother keeps, per sample, its gain G_k and D_k = P_k − G_k P⁻_{k+1} G_kᵀ (the
+smoothed covariance is then P^s_k = D_k + G_k P^s_{k+1} G_kᵀ), 2 (n × n) doubles (≈ 15 kB at
+n = 30: 115 MB for 2 km at 0.25 m, 58 MB per km).
 """
 
 import math
@@ -259,13 +260,14 @@ def unscented_smooth(
     low, high = params.vehicle.u_range_m
     samples = y.size
     m_f, m_p = np.empty((samples, n)), np.empty((samples, n))
-    P_f, P_p, gain = (np.empty((samples, n, n)) for _ in range(3))
+    D, gain = np.empty((samples, n, n)), np.empty((samples, n, n))
+    P_f: list[Array] = []  # the filtered covariances of the last two samples
     nis = np.empty(samples)
     mean, P = _prior(params, layout, stationary)
     w_mean, w_cov = _weights(n, params.spread_alpha)
     stop_reason, stop = '', samples
     for k in range(samples):
-        m_p[k], P_p[k] = mean, P
+        m_p[k] = mean
         innovation = np.array([y[k], psi[k]]) - H @ mean
         S = H @ P @ H.T + R
         K = np.linalg.solve(S, H @ P).T
@@ -273,7 +275,8 @@ def unscented_smooth(
         mean = mean + K @ innovation
         P = P - K @ S @ K.T
         P = 0.5 * (P + P.T)
-        m_f[k], P_f[k] = mean, P
+        m_f[k] = mean
+        P_f = [*P_f[-1:], P]
         contact = (
             mean[0] - mean[layout.a],
             mean[2] - mean[layout.a + 2 + math.floor(layout.lag)],
@@ -297,6 +300,7 @@ def unscented_smooth(
         C = (d_before * w_cov[:, None]).T @ d_after
         P_next = (d_after * w_cov[:, None]).T @ d_after + Q
         gain[k] = np.linalg.solve(P_next, C.T).T
+        D[k] = P - gain[k] @ P_next @ gain[k].T
         mean, P = mean_next, P_next
     if stop < 2:
         raise EstimatorError(f'the unscented filter stopped at its start: {stop_reason}')
@@ -306,12 +310,12 @@ def unscented_smooth(
     relative, relative_std = np.empty(count), np.empty(count)
     e = np.zeros(n)
     e[0], e[layout.a] = 1.0, -1.0
-    m_s, P_s = m_f[last].copy(), P_f[last].copy()
+    m_s, P_s = m_f[last].copy(), P_f[-2 if stop_reason else -1].copy()
     for k in range(last, -1, -1):
         if k < last:
             G = gain[k]
             m_s = m_f[k] + G @ (m_s - m_p[k + 1])
-            P_s = P_f[k] + G @ (P_s - P_p[k + 1]) @ G.T
+            P_s = D[k] + G @ P_s @ G.T
         alignment[k] = m_s[layout.a]
         variance[k] = P_s[layout.a, layout.a]
         relative[k] = m_s[0] - m_s[layout.a]
