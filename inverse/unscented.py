@@ -261,7 +261,7 @@ def unscented_smooth(
     samples = y.size
     m_f, m_p = np.empty((samples, n)), np.empty((samples, n))
     D, gain = np.empty((samples, n, n)), np.empty((samples, n, n))
-    P_f: list[Array] = []  # the filtered covariances of the last two samples
+    accepted = np.zeros((n, n))  # the filtered covariance of the last sample kept
     nis = np.empty(samples)
     mean, P = _prior(params, layout, stationary)
     w_mean, w_cov = _weights(n, params.spread_alpha)
@@ -276,7 +276,6 @@ def unscented_smooth(
         P = P - K @ S @ K.T
         P = 0.5 * (P + P.T)
         m_f[k] = mean
-        P_f = [*P_f[-1:], P]
         contact = (
             mean[0] - mean[layout.a],
             mean[2] - mean[layout.a + 2 + math.floor(layout.lag)],
@@ -291,6 +290,7 @@ def unscented_smooth(
             )
             stop = k
             break
+        accepted = P
         if k == samples - 1:
             break
         points = _sigma_points(mean, P, params.spread_alpha)
@@ -299,7 +299,11 @@ def unscented_smooth(
         d_before, d_after = points - mean, moved - mean_next
         C = (d_before * w_cov[:, None]).T @ d_after
         P_next = (d_after * w_cov[:, None]).T @ d_after + Q
-        gain[k] = np.linalg.solve(P_next, C.T).T
+        try:
+            gain[k] = np.linalg.solve(P_next, C.T).T
+        except np.linalg.LinAlgError:
+            stop_reason, stop = 'the predicted covariance became singular', k + 1
+            break
         D[k] = P - gain[k] @ P_next @ gain[k].T
         mean, P = mean_next, P_next
     if stop < 2:
@@ -310,7 +314,7 @@ def unscented_smooth(
     relative, relative_std = np.empty(count), np.empty(count)
     e = np.zeros(n)
     e[0], e[layout.a] = 1.0, -1.0
-    m_s, P_s = m_f[last].copy(), P_f[-2 if stop_reason else -1].copy()
+    m_s, P_s = m_f[last].copy(), accepted.copy()
     for k in range(last, -1, -1):
         if k < last:
             G = gain[k]
