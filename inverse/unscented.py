@@ -51,8 +51,12 @@ __all__ = ['UnscentedParams', 'UnscentedResult', 'unscented_smooth']
 
 Array = NDArray[np.float64]
 _HALF = N_LATERAL_STATE // 2
-# indices in x of the wheelsets' lateral and yaw rates
+# indices in x of the wheelsets' lateral and yaw rates, and of every body's lateral position
 _RATES = np.array([_HALF + 0, _HALF + 1, _HALF + 2, _HALF + 3])
+_LATERAL_POSITIONS = (0, 2, 4, 7)
+#: Prior std of the vehicle's positions [m, rad] and rates [m/s, rad/s] at the record's start.
+_START_POSITION_STD = 3e-3
+_START_RATE_STD = 5e-2
 
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)
@@ -149,11 +153,16 @@ def _track_matrices(params: UnscentedParams) -> tuple[Array, Array, Array]:
     return Phi, Q, stationary
 
 
-def _prior(params: UnscentedParams, layout: _Layout, stationary: Array) -> tuple[Array, Array]:
-    """Initial mean (the vehicle at rest on a straight track) and covariance."""
+def _prior(
+    params: UnscentedParams, layout: _Layout, stationary: Array, y0_m: float, psi0_rad: float
+) -> tuple[Array, Array]:
+    """Initial mean and covariance: the vehicle where the first measurement puts the leading
+    wheelset (every body and the track under it at its lateral position, its yaw as measured) in
+    motion of unknown rates, since a record may start anywhere on a run."""
     P = np.zeros((layout.n, layout.n))
-    vehicle = np.full(N_LATERAL_STATE, 1e-8)
-    vehicle[:_HALF] = 1e-6  # 1 mm / 1 mrad at the start
+    vehicle = np.concatenate(
+        [np.full(_HALF, _START_POSITION_STD**2), np.full(_HALF, _START_RATE_STD**2)]
+    )
     P[:N_LATERAL_STATE, :N_LATERAL_STATE] = np.diag(vehicle)
     a = layout.a
     P[a : a + 2, a : a + 2] = stationary
@@ -163,7 +172,11 @@ def _prior(params: UnscentedParams, layout: _Layout, stationary: Array) -> tuple
     P[layout.bias, layout.bias] = params.yaw_bias_std_rad**2
     if params.lateral_bias_walk_m_per_sqrt_m is not None:
         P[layout.bias + 1, layout.bias + 1] = params.lateral_bias_std_m**2
-    return np.zeros(layout.n), P
+    mean = np.zeros(layout.n)
+    mean[list(_LATERAL_POSITIONS)] = y0_m
+    mean[[a, *register]] = y0_m
+    mean[1] = psi0_rad
+    return mean, P
 
 
 def _process_noise(params: UnscentedParams, layout: _Layout, Q_w: Array) -> Array:
@@ -263,7 +276,7 @@ def unscented_smooth(
     D, gain = np.empty((samples, n, n)), np.empty((samples, n, n))
     accepted = np.zeros((n, n))  # the filtered covariance of the last sample kept
     nis = np.empty(samples)
-    mean, P = _prior(params, layout, stationary)
+    mean, P = _prior(params, layout, stationary, float(y[0]), float(psi[0]))
     w_mean, w_cov = _weights(n, params.spread_alpha)
     stop_reason, stop = '', samples
     for k in range(samples):

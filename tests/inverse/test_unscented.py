@@ -170,3 +170,20 @@ def test_divergence_ends_the_estimate_with_reason_and_distance(
     assert np.all(np.isfinite(result.alignment_std_m))
     with pytest.raises(EstimatorError, match=r'stopped at s = 7\d\.\d m'):
         unscented_estimate(half_car_scenario, y, psi)
+
+
+@pytest.mark.slow
+def test_a_record_that_starts_in_motion_is_followed() -> None:
+    """A report hands the smoother the record from just before its evaluation, with the half
+    car already moving (seed 002's 10 m, 2.5 mm case on the DTU table): from 500 m in, the
+    smoother runs through and finds the amplitude within 10 % (measured 0.919)."""
+    base = load_scenario(ROOT / 'config/cases/true_christiansen_pipeline.yaml')
+    scenario = scenario_from_flat({**base.flat(), 'run.distance_m': 900.0})
+    record = scenario.simulate()
+    start = 2000
+    y, psi = record.measured[start:, 0], record.measured[start:, 1]
+    result = unscented_smooth(unscented_params(scenario), y, psi)
+    assert result.stop_reason == ''
+    s = scenario.estimator_params().spacing_m * np.arange(y.size)
+    amplitude = abs(sinusoid_amplitude(result.alignment_m[400:], s[400:], 10.0))
+    assert amplitude == pytest.approx(2.5e-3, rel=0.1)
