@@ -27,14 +27,14 @@ Two indicators per window of the record (200 m by default), both from the measur
    track (a flat contact, a wavelength the vehicle filters out) e_D1 is as large as the track
    itself and no method can recover it, however well its model fits.
 
-4. **The nonlinear posterior** (where the nonlinear smoother of :mod:`inverse.unscented` ran),
-   provided the nonlinear model explains the measurement in the window (its own mean NIS):
-   for the smoother itself, the spread of its posterior (the RMS posterior std over the D1 RMS
-   of its estimate); for every other estimate, its disagreement with the smoother (the D1 RMS of
-   the difference over the smoother's D1 RMS). The linear NIS of indicator 1 says only that the
+4. **The nonlinear posterior** (where the nonlinear smoother of :mod:`inverse.unscented` ran).
+   The posterior is sound in a window where the nonlinear model explains the measurement (the
+   smoother's own mean NIS) and is narrow (its spread: the RMS posterior std over the D1 RMS of
+   its estimate). The smoother's own estimate is trusted where its posterior is sound; every
+   other estimate, where the posterior is sound, by its disagreement with the smoother (the D1
+   RMS of the difference over the smoother's D1 RMS), and by indicators 1–3 where it is not. The linear NIS of indicator 1 says only that the
    *linear* model fails, which condemns an estimate that is right for other reasons; the
-   nonlinear posterior is the truth-free proxy the estimate is judged against instead. Where it
-   is available it replaces indicators 1–3.
+   nonlinear posterior is the truth-free proxy the estimate is judged against instead.
 
 An estimate is trusted in a window when the indicators are below the thresholds of
 :class:`TrustRule`. The thresholds are a choice, set by measurement on runs
@@ -75,14 +75,15 @@ class TrustRule:
     estimate's D1 RMS (the verdict's NRMSE limit). Checked on other runs by the studies'
     confusion tables (README).
 
-    With the nonlinear smoother as reference (indicator 4): its own mean NIS up to
-    ``max_reference_nis``; its own estimate trusted with a posterior spread up to
-    ``max_reference_spread``, any other with a D1 difference from it up to ``max_disagreement`` of
-    its D1 RMS (above the verdict's 0.5: the difference holds the smoother's own error). Set on
-    the 20 runs of ``config/studies/trust_random.yaml`` (1080 estimator windows, 235 passing):
-    0.6 and 0.7 flag 8.5 % of the passing and 93.0 % of the failing windows (0.5 and 0.7: 19 %
-    and 95 %; 0.6 and 0.8: 6.0 % and 91.7 %; 0.7 and 0.7: 4.7 % and 88.6 %), against 67 % and
-    92 % with indicators 1-3 alone.
+    With the nonlinear smoother as reference (indicator 4): its posterior is sound with a mean
+    NIS up to ``max_reference_nis`` and a spread up to ``max_reference_spread``; another
+    estimate is then trusted with a D1 difference from it up to ``max_disagreement`` of its D1
+    RMS (above the verdict's 0.5: the difference holds the smoother's own error). Set on the 20
+    runs of ``config/studies/trust_random.yaml`` (1080 estimator windows, 235 passing, computed
+    offline): 0.6 and 0.7 flag 6.4 % of the passing and 91.4 % of the failing windows (without
+    the fall-back to indicators 1–3 where the posterior is wide: 8.5 % and 93.0 %; 0.5 and 0.7:
+    19 % and 95 %; 0.7 and 0.7: 4.7 % and 88.6 %), against 67 % and 92 % with indicators 1–3
+    alone.
     """
 
     window_m: float = 200.0
@@ -114,24 +115,30 @@ class TrustRule:
         )
 
     def trusted_by_reference(
-        self, disagreement: float, nis_mean: float, spread: float, *, is_reference: bool
+        self,
+        disagreement: float,
+        nis_mean: float,
+        spread: float,
+        *,
+        is_reference: bool,
+        linear_trusted: bool,
     ) -> bool:
-        """The flag from indicator 4 (a NaN indicator is never trusted); ``is_reference`` for
-        the nonlinear smoother's own estimate."""
-        close = (
-            spread <= self.max_reference_spread
-            if is_reference
-            else disagreement <= self.max_disagreement
-        )
-        return bool(nis_mean <= self.max_reference_nis and close)
+        """The flag from indicator 4 (a NaN indicator is never trusted): ``is_reference`` for
+        the nonlinear smoother's own estimate, ``linear_trusted`` the flag of indicators 1–3
+        (:meth:`trusted`), which decides where the posterior is not sound."""
+        sound = nis_mean <= self.max_reference_nis and spread <= self.max_reference_spread
+        if is_reference:
+            return bool(sound)
+        return bool(disagreement <= self.max_disagreement) if sound else linear_trusted
 
     def describe(self) -> str:
         """The rule in words, for reports."""
         return (
-            f'trusted if, per {self.window_m:g} m window, the mean NIS of the nonlinear smoother '
-            f'is <= {self.max_reference_nis:g} and the estimate differs from its estimate by <= '
-            f'{self.max_disagreement:.0%} of its D1 RMS (the smoother itself: its posterior std '
-            f'<= {self.max_reference_spread:.0%} of that RMS); where that smoother did not run, '
+            f"trusted if, per {self.window_m:g} m window where the nonlinear smoother's mean NIS "
+            f'is <= {self.max_reference_nis:g} and its posterior std <= '
+            f'{self.max_reference_spread:.0%} of its D1 RMS, the estimate differs from its '
+            f'estimate by <= {self.max_disagreement:.0%} of that RMS (the smoother itself: always); '
+            'where that smoother did not run or its posterior is not so, '
             f'if the mean NIS of the full linear model is <= {self.max_nis_mean:g}, the estimate '
             'leaves <= '
             f'{self.max_unexplained:.0%} of the measured D1 motion unexplained and the best '

@@ -534,10 +534,11 @@ def trust_windows(
                     truth[window], estimate[window], spacing, {'D1': BANDS['D1']}, rule
                 )['D1']['verdict']
             )
-            entry = {
+            linear = trust.trusted(float(nis_mean), float(fraction), float(hidden))
+            entry: dict[str, Any] = {
                 'start_m': float(s_m[window.start]),
                 'end_m': float(s_m[window.stop - 1] + spacing),
-                'trusted': trust.trusted(float(nis_mean), float(fraction), float(hidden)),
+                'trusted': linear,
                 'verdict': verdict,
                 'nis_mean': None if math.isnan(nis_mean) else float(nis_mean),
                 'unexplained': float(fraction),
@@ -546,7 +547,9 @@ def trust_windows(
             if against is not None:
                 indicators = [float(values[i]) for values in against]
                 entry['trusted'] = trust.trusted_by_reference(
-                    *indicators, is_reference=method == REFERENCE_METHOD
+                    *indicators,
+                    is_reference=method == REFERENCE_METHOD,
+                    linear_trusted=linear,
                 )
                 entry.update(zip(_REFERENCE_KEYS, indicators, strict=True))
             entries.append(entry)

@@ -125,11 +125,17 @@ def test_disagreement_is_the_d1_error_relative_to_the_reference(scale: float) ->
 
 def test_the_reference_rule() -> None:
     rule = TrustRule()
-    assert rule.trusted_by_reference(0.0, 2.0, 0.3, is_reference=True)
-    assert not rule.trusted_by_reference(0.0, 2.0, 0.9, is_reference=True)  # wide posterior
-    assert rule.trusted_by_reference(0.3, 2.0, 0.9, is_reference=False)  # spread: own only
-    assert not rule.trusted_by_reference(0.9, 2.0, 0.3, is_reference=False)
-    assert not rule.trusted_by_reference(0.3, 6.0, 0.3, is_reference=False)  # model fails
-    assert not rule.trusted_by_reference(math.nan, 2.0, 0.3, is_reference=False)
+
+    def flag(dis: float, nis: float, spread: float, own: bool, linear: bool = False) -> bool:
+        return rule.trusted_by_reference(dis, nis, spread, is_reference=own, linear_trusted=linear)
+
+    assert flag(0.0, 2.0, 0.3, own=True)
+    assert not flag(0.0, 2.0, 0.9, own=True)  # a wide posterior
+    assert not flag(0.0, 6.0, 0.3, own=True)  # the nonlinear model fails
+    assert flag(0.3, 2.0, 0.3, own=False)
+    assert not flag(0.9, 2.0, 0.3, own=False, linear=True)  # far from a sound posterior
+    assert flag(0.9, 2.0, 0.9, own=False, linear=True)  # unsound: the linear flag decides
+    assert not flag(0.3, 6.0, 0.3, own=False)
+    assert not flag(math.nan, 2.0, 0.3, own=False)
     with pytest.raises(EstimatorError, match='equal length'):
         reference_indicators(np.zeros(10), np.zeros(9), np.zeros(10), np.zeros(10), 0.25, [])
