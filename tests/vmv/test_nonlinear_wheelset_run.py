@@ -78,4 +78,7 @@ def test_the_nonlinear_wheelset_drives_the_pipeline(tmp_path: Path) -> None:
         'kalman',
         'kalman_rts',
         'kalman_full',
+        'unscented_rts',
     }
+    # the nonlinear smoother models the half car, not the single wheelset: said, not guessed
+    assert 'half car' in report['estimators']['unscented_rts']['unavailable']
