@@ -54,9 +54,11 @@ _HALF = N_LATERAL_STATE // 2
 # indices in x of the wheelsets' lateral and yaw rates, and of every body's lateral position
 _RATES = np.array([_HALF + 0, _HALF + 1, _HALF + 2, _HALF + 3])
 _LATERAL_POSITIONS = (0, 2, 4, 7)
-#: Prior std of the vehicle's positions [m, rad] and rates [m/s, rad/s] at the record's start.
+#: Prior std of the vehicle's positions [m, rad] and rates [m/s, rad/s] at the record's start
+#: (rates: 1e-4 left the table within a metre on a record starting mid-run on seed 002's 10 m,
+#: 2.5 mm sinusoid; 5e-2 left it at 54 m on the S1002 German-low track of seed 5).
 _START_POSITION_STD = 3e-3
-_START_RATE_STD = 5e-2
+_START_RATE_STD = 1e-2
 
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)
