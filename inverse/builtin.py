@@ -8,6 +8,7 @@
 | kalman | yes | augmented-state Kalman filter on the equivalent wheelset, fixed-lag smoothing (estimator.kalman_lag_m) |
 | kalman_rts | no | the same filter with the full Rauch–Tung–Striebel smoother over the run |
 | kalman_full | no | steady-state Kalman/RTS on the vehicle's full linearised state space (inverse/kalman_state_space.py) |
+| unscented_rts | no | unscented Kalman/RTS smoother on the nonlinear lateral half car (inverse/unscented.py, inverse/unscented_estimator.py) |
 
 Each is built from the vehicle as the estimators model it
 (:class:`~sim_core.vehicles.EstimatorVehicle`): kinematic takes b and r0 of the equivalent wheelset
@@ -156,6 +157,20 @@ def _kalman_full(
     )
 
 
+def _unscented_rts(
+    context: EstimatorContext, lateral: Array, yaw: Array, vertical: Array
+) -> BatchEstimate:
+    from inverse.unscented_estimator import unscented_estimate  # numba only when it runs
+
+    result = unscented_estimate(context, lateral, yaw)
+    return BatchEstimate(
+        alignment_m=result.alignment_m,
+        level_m=_level(context, lateral, yaw, vertical),
+        alignment_std_m=result.alignment_std_m,
+        nis=result.nis,
+    )
+
+
 register_estimator(_kinematic_family('raw'))
 register_estimator(_kinematic_family('kinematic'))
 register_estimator(
@@ -182,5 +197,12 @@ register_estimator(
         'kalman_full',
         "steady-state Kalman/RTS on the vehicle's full linearised state space",
         batch=_kalman_full,
+    )
+)
+register_estimator(
+    EstimatorKind(
+        'unscented_rts',
+        'unscented Kalman/RTS smoother on the nonlinear lateral half car and its contact table',
+        batch=_unscented_rts,
     )
 )

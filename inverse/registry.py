@@ -27,6 +27,7 @@ __all__ = [
     'EstimatorKind',
     'EstimatorOptions',
     'StreamingEstimator',
+    'TrackPrior',
     'estimator_kind',
     'estimator_names',
     'register_estimator',
@@ -76,15 +77,28 @@ class EstimatorOptions(Protocol):
     def estimate_conicity(self) -> bool: ...
 
 
+@dataclass(frozen=True, slots=True, kw_only=True)
+class TrackPrior:
+    """What an estimator may assume of the track's class: the spectrum family ('german',
+    'fra'), its level and the alignment's scale on it (a random track of the scenario)."""
+
+    spectrum: str
+    level: str
+    alignment_scale: float
+
+
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)
 class EstimatorContext:
-    """What an estimator is built from: the vehicle as modelled, the grid, the sensor, options."""
+    """What an estimator is built from: the vehicle as modelled, the grid, the sensor, options,
+    and the track's class where it is known (``track_prior``; None: a sinusoidal or unknown
+    track, for which the estimators assume the German low spectrum)."""
 
     vehicle: EstimatorVehicle
     speed_m_s: float
     period_ns: int
     sensor: AxleSensor
     options: EstimatorOptions
+    track_prior: TrackPrior | None = None
 
     @property
     def spacing_m(self) -> float:

@@ -39,6 +39,7 @@ from bags import (
     joints_cdr,
     odometry_cdr,
 )
+from inverse.errors import EstimatorError
 from inverse.metrics import BANDS, band_pass
 from inverse.trust import TrustRule
 from vmv.estimators import BatchEstimate, batch_estimate, nis_health
@@ -46,7 +47,7 @@ from vmv.recording import VERTICAL, Recording
 from vmv.report import grid_values, vehicle_speeds, write_report
 from vmv.run_folder import bag_path
 from vmv.scenario import scenario_to_yaml
-from vmv.scoring import trust_windows
+from vmv.scoring import REFERENCE_METHOD, steady_part, trust_windows
 
 __all__ = ['NO_VERDICT', 'estimate_markdown', 'estimate_recording', 'whole_estimate']
 
@@ -224,6 +225,12 @@ def _windows(
 ) -> list[dict[str, Any]]:
     """The method's 200 m windows with the truth-free trust flag (no verdict: no truth)."""
     full = result if method == 'kalman_full' else whole_estimate(recording, 'kalman_full')
+    try:  # the nonlinear posterior judges the estimate where that smoother can run
+        reference: BatchEstimate | None = (
+            result if method == REFERENCE_METHOD else whole_estimate(recording, REFERENCE_METHOD)
+        )
+    except EstimatorError:
+        reference = None
     lateral, yaw = _measured(recording)
     return trust_windows(
         recording.scenario,
@@ -232,6 +239,8 @@ def _windows(
         recording.grid.s_m[steady],
         lateral[steady],
         yaw[steady],
+        None,
+        None if reference is None else steady_part(reference, steady),
     )[method]
 
 

@@ -22,6 +22,7 @@ from inverse.registry import (
     BatchEstimate,
     EstimatorContext,
     StreamingEstimator,
+    TrackPrior,
     estimator_kind,
     estimator_names,
     run_batch,
@@ -58,12 +59,18 @@ def model_error(scenario: Any) -> ModelError:
 
 def estimator_context(scenario: Any) -> EstimatorContext:
     """What the scenario's estimators are built from."""
+    track = scenario.random_track
     return EstimatorContext(
         vehicle=scenario.build_vehicle().estimator_vehicle(model_error(scenario)),
         speed_m_s=scenario.run.speed_m_s,
         period_ns=scenario.run.period_ns,
         sensor=scenario.sensor,
         options=scenario.estimator,
+        track_prior=TrackPrior(
+            spectrum=track.spectrum, level=track.level, alignment_scale=track.alignment_scale
+        )
+        if scenario.track_model == 'random'
+        else None,
     )
 
 

@@ -1,0 +1,93 @@
+"""The unscented smoother (``unscented_rts``) built from an estimator context: model, refusals,
+estimate.
+
+The estimator's vehicle is the reduced nonlinear lateral half car
+(:mod:`inverse.half_car_lateral`) of the half car the estimators model (the context's
+:class:`~sim_core.vehicles.half_car.HalfCarLinearisation`: the simulator's, with the scenario's
+model errors; for the full car the half car that corresponds to it), its track prior the German
+spectrum of the context's :class:`~inverse.registry.TrackPrior`. What it cannot represent is refused
+before it starts: a vehicle without the half car's contact table (the linear wheelset) or with
+a single wheelset, a creep law it does not model, a track spectrum other than the German one. A
+divergence ends the estimate: the method is then reported unavailable with the reason and the
+distance, never a NaN estimate.
+
+On a random track the prior and the model noise follow the track's class: the German spectrum
+of its level scaled by its alignment scale (amplitude A scale²), and the wheelsets'
+rate noise — the reduced model's error, which grows with the motion — by the same scale (at
+0.05 of the default, the smoother agrees with ``kalman_full`` on a 0.1 mm sinusoid where the
+half car is linear; at the default it shrinks such a track toward zero).
+"""
+
+import math
+from dataclasses import replace
+
+import numpy as np
+from numpy.typing import NDArray
+
+from inverse.errors import EstimatorError
+from inverse.half_car_lateral import LateralHalfCar
+from inverse.kalman_model import SensorBiasWalks
+from inverse.registry import EstimatorContext
+from inverse.shaping import GERMAN_HIGH_A, GERMAN_LOW_A
+from inverse.unscented import UnscentedParams, UnscentedResult, unscented_smooth
+from inverse.wiener import modelled_noise
+from sim_core.vehicles.half_car import HalfCarLinearisation
+
+__all__ = ['unscented_estimate', 'unscented_params']
+
+
+def unscented_params(context: EstimatorContext) -> UnscentedParams:
+    """The smoother's parameters for ``context``; EstimatorError for what it cannot represent."""
+    if not isinstance(context.vehicle, HalfCarLinearisation):
+        raise EstimatorError(
+            'unscented_rts models the half car on its contact table (vehicle_model half_car '
+            'or full_car); this vehicle is not one'
+        )
+    a, scale = GERMAN_LOW_A, 1.0
+    prior = context.track_prior
+    if prior is not None:
+        if prior.spectrum != 'german':
+            raise EstimatorError(
+                f"unscented_rts's track prior is the German spectrum; random_track.spectrum "
+                f'{prior.spectrum!r} cannot be represented'
+            )
+        a = GERMAN_HIGH_A if prior.level == 'high' else GERMAN_LOW_A
+        scale = prior.alignment_scale * math.sqrt(a / GERMAN_LOW_A)
+        a *= prior.alignment_scale**2
+        if scale <= 0.0:
+            raise EstimatorError('random_track.alignment_scale must be > 0 for unscented_rts')
+    speed = context.speed_m_s
+    model = context.vehicle.model
+    walks = SensorBiasWalks.from_sensor(context.sensor, speed)
+    lateral_noise, yaw_noise = modelled_noise(context.sensor)
+    defaults = UnscentedParams(
+        vehicle=LateralHalfCar.from_half_car(model, speed),
+        spacing_m=context.spacing_m,
+        lateral_noise_std_m=lateral_noise,
+        yaw_noise_std_rad=yaw_noise,
+    )
+    return replace(
+        defaults,
+        lateral_rate_noise_m_s=defaults.lateral_rate_noise_m_s * scale,
+        yaw_rate_noise_rad_s=defaults.yaw_rate_noise_rad_s * scale,
+        spectrum_a=a,
+        yaw_bias_walk_rad_per_sqrt_m=walks.yaw_walk_rad_per_sqrt_m,
+        yaw_bias_std_rad=walks.yaw_std_rad,
+        lateral_bias_walk_m_per_sqrt_m=(
+            walks.lateral_walk_m_per_sqrt_m if walks.lateral_drifts else None
+        ),
+        lateral_bias_std_m=walks.lateral_std_m,
+    )
+
+
+def unscented_estimate(
+    context: EstimatorContext, lateral_m: NDArray[np.float64], yaw_rad: NDArray[np.float64]
+) -> UnscentedResult:
+    """The smoothed estimate of the whole record; EstimatorError if it diverged."""
+    result = unscented_smooth(unscented_params(context), lateral_m, yaw_rad)
+    if result.stop_reason:
+        raise EstimatorError(
+            f'unscented_rts stopped at s = {result.stop_s_m:.1f} m of the record: '
+            f'{result.stop_reason}'
+        )
+    return result
