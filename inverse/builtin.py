@@ -21,6 +21,8 @@ linearisation. Every method reports gauge as not observable (NaN); level is the 
 displacement of the wheelset.
 """
 
+from typing import Any
+
 from inverse.kalman import KalmanEstimator, KalmanParams, kalman_smooth
 from inverse.kalman_state_space import (
     StateSpaceKalmanParams,
@@ -79,10 +81,18 @@ def _kinematic_family(method: str) -> EstimatorKind:
     return EstimatorKind(method, description, batch, streaming)
 
 
-def _level(context: EstimatorContext, lateral: Array, yaw: Array, vertical: Array) -> Array:
-    """The low-passed vertical displacement (the level every method reports)."""
+def _smoothed(
+    result: Any, context: EstimatorContext, lateral: Array, yaw: Array, vertical: Array
+) -> BatchEstimate:
+    """A smoother's alignment, std and NIS with the level every method reports (the low-passed
+    vertical displacement)."""
     params, _ = kinematic_model(context, 'kinematic')
-    return estimate_batch(params, lateral, yaw, vertical)[1]
+    return BatchEstimate(
+        alignment_m=result.alignment_m,
+        level_m=estimate_batch(params, lateral, yaw, vertical)[1],
+        alignment_std_m=result.alignment_std_m,
+        nis=result.nis,
+    )
 
 
 def _wiener(
@@ -120,12 +130,7 @@ def _kalman_rts(
     context: EstimatorContext, lateral: Array, yaw: Array, vertical: Array
 ) -> BatchEstimate:
     result = kalman_smooth(_kalman_params(context, 0), lateral, yaw)
-    return BatchEstimate(
-        alignment_m=result.alignment_m,
-        level_m=_level(context, lateral, yaw, vertical),
-        alignment_std_m=result.alignment_std_m,
-        nis=result.nis,
-    )
+    return _smoothed(result, context, lateral, yaw, vertical)
 
 
 def track_input_vehicle(context: EstimatorContext) -> TrackInputVehicle:
@@ -149,12 +154,7 @@ def _kalman_full(
         vehicle=track_input_vehicle(context), spacing_m=context.spacing_m, sensor=context.sensor
     )
     result = state_space_smooth(params, lateral, yaw)
-    return BatchEstimate(
-        alignment_m=result.alignment_m,
-        level_m=_level(context, lateral, yaw, vertical),
-        alignment_std_m=result.alignment_std_m,
-        nis=result.nis,
-    )
+    return _smoothed(result, context, lateral, yaw, vertical)
 
 
 def _unscented_rts(
@@ -163,12 +163,7 @@ def _unscented_rts(
     from inverse.unscented_estimator import unscented_estimate  # numba only when it runs
 
     result = unscented_estimate(context, lateral, yaw)
-    return BatchEstimate(
-        alignment_m=result.alignment_m,
-        level_m=_level(context, lateral, yaw, vertical),
-        alignment_std_m=result.alignment_std_m,
-        nis=result.nis,
-    )
+    return _smoothed(result, context, lateral, yaw, vertical)
 
 
 register_estimator(_kinematic_family('raw'))
