@@ -314,6 +314,7 @@ READ_ERRORS = (
     ValueError,
     OverflowError,  # a flipped high bit in a record length inside a chunk
     MemoryError,
+    TypeError,  # rosbags' MCAP reader takes ord() of a record cut short by the damage
 )
 
 
