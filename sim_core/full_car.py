@@ -121,7 +121,7 @@ class FullCarParams(BogieParams):
     moments of Euler's equations in body axes, (I_y - I_z) Ω ψ̇ in roll and (I_x - I_y) Ω φ̇ in
     yaw, instead of those of the non-spinning frame, +I_y Ω ψ̇ and -I_y Ω φ̇ (the half car's).
     ``measuring_wheelset`` (1 … 4, leading first) is the wheelset the axle sensor of a pipeline
-    run sits on (vmv/full_car_run.py).
+    run sits on (sim_core/vehicles/full_car.py).
     """
 
     frame_pitch_inertia_kg_m2: float = 6780.0
