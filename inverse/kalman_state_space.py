@@ -47,7 +47,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import expm
 
-from inverse.errors import EstimatorError, require_positive
+from inverse.errors import EstimatorError, measured_pair, require_positive
 from inverse.kalman import discretise
 from inverse.kalman_model import SensorBiasWalks
 from inverse.shaping import GERMAN_LOW_A, shaping_filter
@@ -314,14 +314,7 @@ def state_space_smooth(
     ----------
     lateral_m, yaw_rad : (n,) measured y [m] and ψ [rad] of the leading wheelset, one per spacing
     """
-    y = np.asarray(lateral_m, dtype=np.float64)
-    psi = np.asarray(yaw_rad, dtype=np.float64)
-    if y.ndim != 1 or y.shape != psi.shape or y.size < 2:
-        raise EstimatorError(
-            f'lateral_m and yaw_rad must be 1-D of equal length >= 2, got {y.shape}, {psi.shape}'
-        )
-    if not (np.all(np.isfinite(y)) and np.all(np.isfinite(psi))):
-        raise EstimatorError('lateral_m and yaw_rad must be finite')
+    y, psi = measured_pair(lateral_m, yaw_rad)
     model = _discrete_model(params)
     steady = _steady(model)
     Phi, H, K = model.Phi, model.H, steady.K

@@ -42,7 +42,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import solve_continuous_lyapunov
 
-from inverse.errors import EstimatorError, require_positive
+from inverse.errors import EstimatorError, measured_pair, require_positive
 from inverse.half_car_lateral import N_LATERAL_STATE, LateralHalfCar, propagate
 from inverse.kalman import discretise
 from inverse.shaping import GERMAN_LOW_A, shaping_filter
@@ -255,14 +255,7 @@ def unscented_smooth(
     ----------
     lateral_m, yaw_rad : (n,) measured y [m] and ψ [rad] of the leading wheelset, one per spacing
     """
-    y = np.asarray(lateral_m, dtype=np.float64)
-    psi = np.asarray(yaw_rad, dtype=np.float64)
-    if y.ndim != 1 or y.shape != psi.shape or y.size < 2:
-        raise EstimatorError(
-            f'lateral_m and yaw_rad must be 1-D of equal length >= 2, got {y.shape}, {psi.shape}'
-        )
-    if not (np.all(np.isfinite(y)) and np.all(np.isfinite(psi))):
-        raise EstimatorError('lateral_m and yaw_rad must be finite')
+    y, psi = measured_pair(lateral_m, yaw_rad)
     layout = _layout(params)
     n = layout.n
     Phi_w, Q_w, stationary = _track_matrices(params)
