@@ -8,7 +8,7 @@ phase) and the coherence |S_xy|²/(S_xx S_yy), each summed over the band's waven
 """
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -28,6 +28,7 @@ __all__ = [
     'band_table',
     'section_std',
     'sinusoid_amplitude',
+    'window_verdicts',
 ]
 
 #: Wavelength bands [m]: EN 13848-1 D1 and D2 and the sub-bands of REFERENCE.md §8.
@@ -216,6 +217,35 @@ def band_table(
         name: band_entry(sums, rule)
         for name, sums in band_sums(truth, estimate, spacing_m, bands).items()
     }
+
+
+def window_verdicts(
+    truth: NDArray[np.float64],
+    estimate: NDArray[np.float64],
+    spacing_m: float,
+    windows: list[slice],
+    rule: VerdictRule,
+    band: tuple[float, float] = BANDS['D1'],
+) -> list[str]:
+    """The verdict of ``band`` in each window of one record (truth and estimate (n,)).
+
+    Both are band-passed over the whole record first and then cut into the windows, so a window
+    is judged on the record's ``band`` content: a band-pass of the window alone would let a
+    wavelength just outside the band leak into it through the window's edges (a 30 m sinusoid
+    puts over a quarter of its RMS into a 200 m window's D1 band) and judge an estimate on wavelengths
+    the band does not hold. The no-signal reference is the record's 3-70 m truth in the window.
+    """
+    _check_pair(truth, estimate)
+    xt, xe = (band_pass(x, spacing_m, *band) for x in (truth, estimate))
+    reference = band_pass(truth, spacing_m, 3.0, 70.0)
+    verdicts = []
+    for window in windows:
+        length_m = (window.stop - window.start) * spacing_m
+        whole = (2.0 * spacing_m, length_m)  # every wavenumber of the window but its mean
+        sums = band_sums(xt[window], xe[window], spacing_m, {'band': whole})['band']
+        sums = replace(sums, reference_sq=float(np.sum(reference[window] ** 2)))
+        verdicts.append(str(band_entry(sums, rule)['verdict']))
+    return verdicts
 
 
 def band_metrics(

@@ -29,9 +29,9 @@ from inverse.metrics import (
     band_entry,
     band_pass,
     band_sums,
-    band_table,
     section_std,
     sinusoid_amplitude,
+    window_verdicts,
 )
 from inverse.trust import (
     TrustRule,
@@ -198,17 +198,15 @@ def trust_windows(
                 spacing, windows,
             )
         )  # fmt: skip
+        verdicts = (
+            [None] * len(windows)
+            if truth is None
+            else window_verdicts(truth, estimate, spacing, windows, rule)
+        )
         entries = []
-        for i, (window, nis_mean, fraction, hidden) in enumerate(
-            zip(windows, nis, unexplained, unobservable, strict=True)
+        for i, (window, nis_mean, fraction, hidden, verdict) in enumerate(
+            zip(windows, nis, unexplained, unobservable, verdicts, strict=True)
         ):
-            verdict = (
-                None
-                if truth is None
-                else band_table(
-                    truth[window], estimate[window], spacing, {'D1': BANDS['D1']}, rule
-                )['D1']['verdict']
-            )
             linear = trust.trusted(float(nis_mean), float(fraction), float(hidden))
             entry: dict[str, Any] = {
                 'start_m': float(s_m[window.start]),

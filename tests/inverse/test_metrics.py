@@ -13,6 +13,7 @@ from inverse.metrics import (
     band_pass,
     section_std,
     sinusoid_amplitude,
+    window_verdicts,
 )
 
 SPACING = 0.25
@@ -54,6 +55,23 @@ def test_band_without_truth_content_is_no_signal() -> None:
     assert (
         band_metrics(truth, estimate, SPACING, BANDS['15-25'], VerdictRule())['verdict'] == 'pass'
     )
+
+
+def test_window_verdicts_judge_the_records_band_not_the_windows_leakage() -> None:
+    windows = [slice(k * 800, (k + 1) * 800) for k in range(6)]  # 200 m each
+    outside = 0.004 * np.sin(2 * math.pi * S / 30.0)  # 30 m: D2, 40 whole cycles in the record
+    window_d1 = [float(np.std(band_pass(outside[w], SPACING, *BANDS['D1']))) for w in windows]
+    assert min(window_d1) > 0.25 * float(np.std(outside))  # a window alone leaks it into D1
+    verdicts = window_verdicts(outside, 0.5 * outside, SPACING, windows, VerdictRule())
+    assert verdicts == ['no-signal'] * 6
+    inside = 0.004 * np.sin(2 * math.pi * S / 10.0)
+    assert window_verdicts(inside, 0.9 * inside, SPACING, windows, VerdictRule()) == ['pass'] * 6
+    assert window_verdicts(inside, 0.5 * inside, SPACING, windows, VerdictRule()) == ['fail'] * 6
+    late = inside.copy()
+    late[2400:3200] = np.roll(late[2400:3200], 20)  # 5 m of delay in the fourth window: 180 deg
+    verdicts = window_verdicts(inside, late, SPACING, windows, VerdictRule())
+    assert verdicts[3] == 'fail'
+    assert verdicts[0] == verdicts[5] == 'pass'
 
 
 def test_uncorrelated_estimate_fails_on_coherence() -> None:

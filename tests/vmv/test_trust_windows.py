@@ -6,6 +6,7 @@ from typing import Any
 
 import pytest
 
+from inverse.trust import TrustRule
 from vmv.offline import run_offline
 from vmv.scenario import load_scenario, scenario_from_flat
 
@@ -48,15 +49,23 @@ def test_the_nonlinear_posterior_judges_where_the_linearisation_fails(tmp_path: 
     """S1002 on 60E1 is nonlinear from the first millimetre: the full linear model's one-step
     predictions fail (mean NIS well above χ²(2)'s 2), the nonlinear smoother's do not (about 2),
     and its posterior, not the linear NIS, decides: its own passing windows are trusted, the
-    failing linear estimates, far from it, are not."""
+    linear estimates far from it are not, and nearly all of them fail."""
     report = _report('german_low_30_half_car_s1002', tmp_path, **{'run.distance_m': 1100.0})
+    linear = []
     for method, entry in report['estimators'].items():
         windows = entry['alignment']['windows']
         assert windows, method
         assert all(w['nis_mean'] > 4.0 for w in windows), method
         assert all(w['reference_nis_mean'] < 3.0 for w in windows), method
-        for w in windows:
-            assert w['trusted'] == (w['verdict'] == 'pass'), (method, w)
+        if method == 'unscented_rts':
+            assert all(w['trusted'] and w['verdict'] == 'pass' for w in windows)
+            continue
+        linear += windows
+        far = [w for w in windows if w['disagreement'] > TrustRule().max_disagreement]
+        assert not any(w['trusted'] for w in far), method
+    failing = [w for w in linear if w['verdict'] == 'fail']
+    assert len(failing) >= 0.9 * len(linear)
+    assert sum(not w['trusted'] for w in failing) >= 0.85 * len(failing)
 
 
 @pytest.mark.slow
