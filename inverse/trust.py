@@ -78,12 +78,18 @@ class TrustRule:
     With the nonlinear smoother as reference (indicator 4): its posterior is sound with a mean
     NIS up to ``max_reference_nis`` and a spread up to ``max_reference_spread``; another
     estimate is then trusted with a D1 difference from it up to ``max_disagreement`` of its D1
-    RMS (above the verdict's 0.5: the difference holds the smoother's own error). Set on the 20
-    runs of ``config/studies/trust_random.yaml`` (1080 estimator windows, 235 passing, computed
-    offline): 0.6 and 0.7 flag 6.4 % of the passing and 91.4 % of the failing windows (without
-    the fall-back to indicators 1–3 where the posterior is wide: 8.5 % and 93.0 %; 0.5 and 0.7:
-    19 % and 95 %; 0.7 and 0.7: 4.7 % and 88.6 %), against 67 % and 92 % with indicators 1–3
-    alone.
+    RMS (above the verdict's 0.5: the difference holds the smoother's own error). The
+    disagreement and spread limits were set on the 20 runs of ``config/studies/trust_random.yaml``
+    (1080 estimator windows, 235 passing, computed offline): 0.6 and 0.7 flag 6.4 % of the
+    passing and 91.4 % of the failing windows (without the fall-back to indicators 1–3 where the
+    posterior is wide: 8.5 % and 93.0 %; 0.5 and 0.7: 19 % and 95 %; 0.7 and 0.7: 4.7 % and
+    88.6 %), against 67 % and 92 % with indicators 1–3 alone. The NIS limit of 8 was set on
+    seed 002's sinusoids (the 168 centreline runs of ``config/studies/true_christiansen.yaml``):
+    there the smoother's prior, the German spectrum, misdescribes a single-wavelength track, and
+    its NIS rises to 3-7 in windows where its estimate passes with a posterior std of 4-7 % of
+    its D1 RMS; a model that fails (the wheels on their flanges at 5 m and 4 mm) gives 20 and
+    more. On random track the smoother's NIS stays below 2.5, so the limit changes nothing there;
+    with 3, 15 % of seed 002's passing windows are flagged, with 8, 11 % (README).
     """
 
     window_m: float = 200.0
@@ -91,7 +97,7 @@ class TrustRule:
     max_unexplained: float = 0.5
     max_unobservable: float = 0.5
     max_disagreement: float = 0.6
-    max_reference_nis: float = 3.0
+    max_reference_nis: float = 8.0
     max_reference_spread: float = 0.7
 
     def __post_init__(self) -> None:

@@ -131,11 +131,11 @@ def test_the_reference_rule() -> None:
 
     assert flag(0.0, 2.0, 0.3, own=True)
     assert not flag(0.0, 2.0, 0.9, own=True)  # a wide posterior
-    assert not flag(0.0, 6.0, 0.3, own=True)  # the nonlinear model fails
+    assert not flag(0.0, 20.0, 0.3, own=True)  # the nonlinear model fails
     assert flag(0.3, 2.0, 0.3, own=False)
     assert not flag(0.9, 2.0, 0.3, own=False, linear=True)  # far from a sound posterior
     assert flag(0.9, 2.0, 0.9, own=False, linear=True)  # unsound: the linear flag decides
-    assert not flag(0.3, 6.0, 0.3, own=False)
+    assert not flag(0.3, 20.0, 0.3, own=False)
     assert not flag(math.nan, 2.0, 0.3, own=False)
     with pytest.raises(EstimatorError, match='equal length'):
         reference_indicators(np.zeros(10), np.zeros(9), np.zeros(10), np.zeros(10), 0.25, [])

@@ -92,3 +92,33 @@ def test_a_method_that_cannot_model_the_run_is_reported_unavailable(tmp_path: Pa
     assert 'unavailable' not in kinematic
     assert kinematic['alignment']['bands']['D1']['nrmse'] is not None
     assert all(not w['trusted'] for w in kinematic['alignment']['windows'])  # no model check
+
+
+@pytest.mark.slow
+def test_a_sinusoid_the_smoothers_prior_misdescribes_is_still_trusted(tmp_path: Path) -> None:
+    """Seed 002's 7.5 m, 4 mm centreline sinusoid at 30 m/s: one wavelength, far from the
+    German spectrum the smoother assumes, so its innovations are larger than it predicts (mean
+    NIS 3-8, above χ²(2)'s 2) although its estimate passes with a narrow posterior; the NIS limit
+    of 8 keeps such windows trusted, and the raw displacement, far from the smoother, is not."""
+    report = _report(
+        'true_christiansen_pipeline',
+        tmp_path,
+        **{
+            'run.speed_m_s': 30.0,
+            'run.distance_m': 3600.0,
+            'comparator.transient_s': 100.0,
+            'track.alignment_wavelength_m': 7.5,
+            'track.alignment_amplitude_m': 0.004,
+            'track.gauge_amplitude_m': 0.0,
+        },
+    )
+    smoother = report['estimators']['unscented_rts']['alignment']['windows']
+    assert len(smoother) == 3
+    rule = TrustRule()
+    for w in smoother:
+        assert 3.0 < w['reference_nis_mean'] <= rule.max_reference_nis
+        assert w['reference_spread'] < 0.2
+        assert w['verdict'] == 'pass'
+        assert w['trusted']
+    raw = report['estimators']['raw']['alignment']['windows']
+    assert all(w['verdict'] == 'fail' and not w['trusted'] for w in raw)
