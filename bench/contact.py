@@ -13,8 +13,8 @@ import timeit
 
 import numpy as np
 
-from sim_core.contact_geometry import build_contact_geometry
-from sim_core.profiles import CANT_1_IN_40, rail_60e1, wheel_s1002
+from sim_core.contact.geometry import build_contact_geometry
+from sim_core.contact.profiles import CANT_1_IN_40, rail_60e1, wheel_s1002
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -24,8 +24,9 @@ from typing import Any
 
 import numpy as np
 
-from sim_core.contact_geometry import build_contact_geometry
-from sim_core.contact_table import load_rsgeo_table
+from sim_core.contact.geometry import build_contact_geometry
+from sim_core.contact.profiles import rail_60e1, wheel_s1002
+from sim_core.contact.table import load_rsgeo_table
 from sim_core.full_car import FullCarModel, FullCarParams
 from sim_core.half_car import (
     HalfCarContact,
@@ -34,7 +35,6 @@ from sim_core.half_car import (
     contact_from_geometry,
     contact_from_rsgeo,
 )
-from sim_core.profiles import rail_60e1, wheel_s1002
 from sim_core.stability import analyse_stability
 
 _TABLE = Path(__file__).resolve().parents[1] / 'data' / 'dtu-rsgeo' / 'RSGEO_1o40.dat'

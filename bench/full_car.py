@@ -8,7 +8,7 @@ reference over ``--reference-distance-m``.
 
 Comparison (``--compare``): DYTSI's numbers are read from tests/sim_core/dytsi_full_car.json (a
 peer's output, with the commands that produced it); the project's column is computed here with
-the same protocols and measures (:mod:`sim_core.full_car_peer`, :mod:`sim_core.oscillation`), for
+the same protocols and measures (:mod:`sim_core.full_car_peer`, :mod:`sim_core.analysis.oscillation`), for
 the project's model ('ours') and for it with DYTSI's wheelset moments and car pitch inertia
 ('ours, DYTSI moments', :class:`~sim_core.full_car.FullCarParams` ``dytsi_wheelset_moments``).
 The fold is the lowest speed of DYTSI's stepped ramp (2 m/s steps, 6 s holds) at which the
@@ -24,13 +24,13 @@ from pathlib import Path
 
 import numpy as np
 
-from sim_core.contact_table import load_rsgeo_table
+from sim_core.contact.table import load_rsgeo_table
 from sim_core.full_car import FullCarModel, FullCarParams, simulate_reference
 from sim_core.full_car_fast import _integrate, simulate_fast, warm_up
 from sim_core.full_car_peer import shipped_state, stepped_branch, transient
 from sim_core.half_car import contact_from_rsgeo
 from sim_core.stability import analyse_stability, linear_critical_speed
-from sim_core.track import SinusoidalTrack
+from sim_core.track.sinusoidal import SinusoidalTrack
 
 _ROOT = Path(__file__).resolve().parents[1]
 _TABLE = _ROOT / 'data' / 'dtu-rsgeo' / 'RSGEO_1o40.dat'

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from sim_core import half_car_loops
-from sim_core.contact_table import load_rsgeo_table
+from sim_core.contact.table import load_rsgeo_table
 from sim_core.half_car import (
     HalfCarModel,
     HalfCarParams,
@@ -34,7 +34,7 @@ from sim_core.half_car import (
     static_equilibrium,
 )
 from sim_core.half_car_fast import METHODS, _integrate, simulate_fast, warm_up
-from sim_core.track import SinusoidalTrack
+from sim_core.track.sinusoidal import SinusoidalTrack
 
 _TABLE = Path(__file__).resolve().parents[1] / 'data' / 'dtu-rsgeo' / 'RSGEO_1o40.dat'
 

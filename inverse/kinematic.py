@@ -14,7 +14,7 @@ Neither method sees gauge: a symmetric gauge change produces no first-order forc
 wheelset, so the gauge estimate is reported as not observable (NaN), never as zero.
 
 *Amplitude-dependent conicity.* A wheelset on worn or real profiles has no single conicity: the
-equivalent conicity tan γe(ŷ) of its contact (EN 15302, sim_core/conicity.py) depends on the
+equivalent conicity tan γe(ŷ) of its contact (EN 15302, sim_core/contact/conicity.py) depends on the
 amplitude ŷ of its motion relative to the rails. Given that curve (:class:`ConicityCurve`), the
 kinematic method takes γ at the current amplitude, estimated from the data without a first
 pass: kinematically y_w - y_c = -(b r0/γ) dψ/ds, so the amplitude of the relative motion solves

@@ -61,7 +61,7 @@ from inverse.nonlinear_window import (
     sinusoid_fit,
 )
 from sim_core.half_car import STATE_NAMES, HalfCarModel, static_equilibrium
-from sim_core.track import SinusoidalTrack
+from sim_core.track.sinusoidal import SinusoidalTrack
 
 __all__ = ['FAILED_RESIDUAL', 'InversionOptions', 'WindowProblem', 'invert_window']
 

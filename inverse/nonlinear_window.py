@@ -5,7 +5,7 @@ Track family over a window with reference point s_c (its centre):
     a(s) = p₀ sin κ(s - s_c) + p₁ cos κ(s - s_c),   g(s) = p₂ sin κ(s - s_c) + p₃ cos κ(s - s_c),
 
 κ = 2π/λ, λ = p₄ (alignment a and gauge g = y_left - y_right as in
-:class:`~sim_core.track.SinusoidalTrack`). Linear coefficients rather than amplitude and phase keep
+:class:`~sim_core.track.sinusoidal.SinusoidalTrack`). Linear coefficients rather than amplitude and phase keep
 the family smooth at zero amplitude; the centre as reference decorrelates λ from the phases.
 """
 
@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 from scipy.optimize import minimize_scalar
 
 from inverse.nonlinear_verdict import InversionError
-from sim_core.track import SinusoidalTrack
+from sim_core.track.sinusoidal import SinusoidalTrack
 
 __all__ = [
     'COMPONENTS',

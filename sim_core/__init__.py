@@ -1,18 +1,22 @@
 """Physics core of vmv: track irregularities, vehicle models, sensors. Imports nothing of ours."""
 
-from sim_core.corrugation import SinusoidalCorrugation, elastic_wheel_response, wheel_centre_path
+from sim_core.analysis.response import ResponseClass, classify_response, zero_one_test
 from sim_core.errors import ParameterError, SimulationError
 from sim_core.linear_wheelset import STATE_NAMES, LinearWheelset
 from sim_core.nonlinear_wheelset import NonlinearWheelset, NonlinearWheelsetParams
-from sim_core.response import ResponseClass, classify_response, zero_one_test
-from sim_core.rim import RimParameters
-from sim_core.rim_errors import RimError
-from sim_core.rim_moving_load import MovingLoad, solution_region, steady_state_response
-from sim_core.rim_statics import infinite_beam_deflection_m, rim_deflection_m
-from sim_core.rim_waves import critical_phase_velocity_m_s, dispersion
+from sim_core.rim.corrugation import (
+    SinusoidalCorrugation,
+    elastic_wheel_response,
+    wheel_centre_path,
+)
+from sim_core.rim.errors import RimError
+from sim_core.rim.moving_load import MovingLoad, solution_region, steady_state_response
+from sim_core.rim.params import RimParameters
+from sim_core.rim.statics import infinite_beam_deflection_m, rim_deflection_m
+from sim_core.rim.waves import critical_phase_velocity_m_s, dispersion
 from sim_core.run import RunParams, RunRecord, VehicleHealth, simulate_run, simulate_run_chunks
 from sim_core.sensor import AxleSensor
-from sim_core.track import RailGeometry, SinusoidalTrack
+from sim_core.track.sinusoidal import RailGeometry, SinusoidalTrack
 from sim_core.vertical_wheelset import VerticalWheelset
 
 __all__ = [

@@ -56,7 +56,7 @@ from sim_core.half_car import (
     speed_at,
     wheel_forces,
 )
-from sim_core.track import SinusoidalTrack
+from sim_core.track.sinusoidal import SinusoidalTrack
 from sim_core.validate import positive
 
 __all__ = [

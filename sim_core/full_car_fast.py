@@ -31,7 +31,7 @@ from sim_core.full_car import (
 )
 from sim_core.half_car import STOP_REASONS, HalfCarRun, RailTrack
 from sim_core.half_car_fast import _A, _C, _E, _P
-from sim_core.track import SinusoidalTrack
+from sim_core.track.sinusoidal import SinusoidalTrack
 from sim_core.validate import positive
 
 __all__ = ['compiled_rhs', 'simulate_fast', 'warm_up']

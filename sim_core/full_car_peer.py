@@ -4,11 +4,11 @@
   with given wheelsets moved laterally (the shipped transient: wheelset 1 by 0.1 mm and wheelset
   3, the leading one of the trailing bogie, by 8 mm), nothing else changed;
 * :func:`transient`: a constant-speed run on straight track, with the decay rate and frequency of a
-  wheelset's lateral motion (:func:`sim_core.oscillation.decay_rate_frequency`);
+  wheelset's lateral motion (:func:`sim_core.analysis.oscillation.decay_rate_frequency`);
 * :func:`stepped_branch`: DYTSI's ``Bifurcation`` run with ``StartingValues type="first"``: the
   speed steps down, each speed held for ``hold_s`` from the last state of the previous one; the
   amplitude and frequency of every wheelset's lateral motion over the last ``window_s`` of each
-  hold (:func:`sim_core.oscillation.cycle_amplitude_frequency`). A hold still hunts when some
+  hold (:func:`sim_core.analysis.oscillation.cycle_amplitude_frequency`). A hold still hunts when some
   wheelset moves by more than ``collapse_amplitude_m`` over its last second and by at least 90 %
   of what it moved over the second before (not decaying); the lowest speed that still hunts
   bounds the fold from above (within the step).
@@ -19,10 +19,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from sim_core.analysis.oscillation import cycle_amplitude_frequency, decay_rate_frequency
 from sim_core.full_car import N_WHEELSETS, FullCarModel, static_equilibrium
 from sim_core.full_car_fast import simulate_fast
-from sim_core.oscillation import cycle_amplitude_frequency, decay_rate_frequency
-from sim_core.track import SinusoidalTrack
+from sim_core.track.sinusoidal import SinusoidalTrack
 
 __all__ = ['SteppedBranch', 'shipped_state', 'stepped_branch', 'transient']
 

@@ -16,7 +16,7 @@ equilibrium at q = 0 and press each wheelset down by (m_car + m_frame)/2 g.
 Wheel–rail contact (after DYTSI, the Cooperrider-bogie code of the seed authors' group at DTU):
 every wheel looks up its contact in a :class:`HalfCarContact` table at its displacement relative
 to its own rail, u_L = y - y_left(s) and u_R = y - y_right(s) (the rails of any track with
-``sample(s)``, such as :class:`~sim_core.track.SinusoidalTrack`, shift the lookup, so a gauge
+``sample(s)``, such as :class:`~sim_core.track.sinusoidal.SinusoidalTrack`, shift the lookup, so a gauge
 change moves each wheel's contact separately). The normal approach of wheel w is
 
     q_w = p_w(u) - (z - h_w(u) ± φ a_w(u)) cos δ_w(u),   N_w = N0_w (q_w / q0_w)^1.5  (q_w > 0),
@@ -51,13 +51,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from sim_core.bogie_params import CREEP_LAWS, BogieParams
-from sim_core.contact_geometry import ContactGeometry
-from sim_core.contact_table import RsgeoTable
-from sim_core.creep import kalker_coefficients, saturate
+from sim_core.contact.creep import kalker_coefficients, saturate
+from sim_core.contact.geometry import ContactGeometry
+from sim_core.contact.hertz import contact_modulus, curvature_sums, hertz_contact
+from sim_core.contact.table import RsgeoTable
 from sim_core.errors import ParameterError
-from sim_core.hertz import contact_modulus, curvature_sums, hertz_contact
 from sim_core.run import nadal_limit
-from sim_core.track import RailGeometry, SinusoidalTrack
+from sim_core.track.sinusoidal import RailGeometry, SinusoidalTrack
 from sim_core.validate import positive
 
 __all__ = [
@@ -299,10 +299,10 @@ def contact_from_rsgeo(table: RsgeoTable) -> HalfCarContact:
 def contact_from_geometry(
     geometry: ContactGeometry, params: HalfCarParams | None = None
 ) -> HalfCarContact:
-    """Half-car contact from a rigid :class:`~sim_core.contact_geometry.ContactGeometry`.
+    """Half-car contact from a rigid :class:`~sim_core.contact.geometry.ContactGeometry`.
 
     The rigid-contact heights h_L = z_c + φ_c a_L, h_R = z_c - φ_c a_R come from the table's roll
-    and heave; Hertz (:func:`~sim_core.hertz.hertz_contact`) gives the semi-axes and the
+    and heave; Hertz (:func:`~sim_core.contact.hertz.hertz_contact`) gives the semi-axes and the
     penetration at the static wheel load from the profile curvatures (the lateral curvature sum
     is floored at 0.5 1/m where the profiles are nearly conformal) and Kalker's table the
     coefficients; the penetration offset is 0 (z is the axle height over the rigid contact).

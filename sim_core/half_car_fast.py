@@ -86,7 +86,7 @@ from sim_core.half_car import (
     state_atol,
     validate_run,
 )
-from sim_core.track import SinusoidalTrack
+from sim_core.track.sinusoidal import SinusoidalTrack
 from sim_core.validate import positive
 
 # numba keys the cache of _integrate on this file only: a change of half_car_kernel (whose
@@ -473,7 +473,7 @@ def simulate_fast(
 
     The speed is V(t) = ``speed_m_s`` + ``accel_m_s2`` t (a ramp for the stability analysis); the
     leading wheelset starts at s = 0; rows every ``spacing_m`` up to ``distance_m`` or the event.
-    A :class:`~sim_core.track.SinusoidalTrack` is evaluated exactly in the kernel; any other
+    A :class:`~sim_core.track.sinusoidal.SinusoidalTrack` is evaluated exactly in the kernel; any other
     track (random, measured, isolated defects: anything with ``sample(s)``) is sampled every
     ``track_spacing_m`` and interpolated linearly. ``method`` is one of :data:`METHODS` (see
     the module docstring); with ``rosenbrock_w`` a refresh of the Jacobian blocks counts as 16

@@ -17,7 +17,7 @@ steady-state response per unit input is
     X(Ω) = (iVΩ I - A)⁻¹ B(Ω),   B(Ω) = (B1 + B2 e^{-iΩ 2a}) P,
 
 with P = [1, 1]ᵀ for the alignment (both rails shift) and [1/2, -1/2]ᵀ for the gauge
-(y_left = a + g/2, y_right = a - g/2, sim_core/track.py). The transfer functions of the leading
+(y_left = a + g/2, y_right = a - g/2, sim_core/track/sinusoidal.py). The transfer functions of the leading
 wheelset are H_y = X_{y1}, H_ψ = X_{ψ1}. For a left–right symmetric vehicle the gauge moves
 the wheelset only vertically and in spin to first order: its H_y, H_ψ vanish (to rounding).
 
@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from sim_core.conicity import equivalent_conicity
+from sim_core.contact.conicity import equivalent_conicity
 from sim_core.errors import ParameterError
 from sim_core.half_car import (
     CONTACT_COLUMNS,
@@ -47,7 +47,7 @@ from sim_core.half_car import (
 )
 from sim_core.linear_wheelset import LinearWheelset
 from sim_core.stability import linearise
-from sim_core.track import RailGeometry
+from sim_core.track.sinusoidal import RailGeometry
 from sim_core.validate import positive
 
 __all__ = [

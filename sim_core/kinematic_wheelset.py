@@ -30,8 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.integrate import solve_ivp
 
-from sim_core.errors import ContactError, ParameterError
-from sim_core.kinematic_sides import (
+from sim_core.contact.kinematic_sides import (
     Derivatives,
     ProfileSide,
     SideGeometry,
@@ -39,6 +38,7 @@ from sim_core.kinematic_sides import (
     closed_form_equivalent_conicity,
     closed_form_linear_wavelength_m,
 )
+from sim_core.errors import ContactError, ParameterError
 
 __all__ = [
     'KinematicWheelset',

@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from sim_core.errors import ParameterError
-from sim_core.lti import FirstOrderHold
+from sim_core.integrate.lti import FirstOrderHold
 from sim_core.validate import non_negative, positive
 
 __all__ = ['STATE_NAMES', 'LinearWheelset']
@@ -199,7 +199,7 @@ class LinearWheelset:
         Returns
         -------
         (n, 4) array of [y, ψ, ẏ, ψ̇] in the ``track`` frame, starting at rest in the centre;
-        exact for an alignment linear between samples (:class:`sim_core.lti.FirstOrderHold`).
+        exact for an alignment linear between samples (:class:`sim_core.integrate.lti.FirstOrderHold`).
         """
         A, B = self.state_matrices(speed_m_s)
         return FirstOrderHold.of(A, B, step_s).simulate(np.asarray(alignment_m, dtype=np.float64))

@@ -50,7 +50,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 from numpy.typing import NDArray
 
-from sim_core.creep import saturate
+from sim_core.contact.creep import saturate
 from sim_core.errors import ParameterError
 from sim_core.half_car import (
     _A0,

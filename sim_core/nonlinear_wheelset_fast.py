@@ -29,7 +29,7 @@ from sim_core.nonlinear_wheelset import (
     output_times_s,
     run_duration_s,
 )
-from sim_core.track import SinusoidalTrack
+from sim_core.track.sinusoidal import SinusoidalTrack
 from sim_core.validate import positive
 
 __all__ = ['simulate_fast', 'warm_up']

@@ -24,7 +24,7 @@ from sim_core.errors import SimulationError
 from sim_core.nonlinear_wheelset import NonlinearWheelset, reference_rhs
 from sim_core.nonlinear_wheelset_fast import simulate_fast
 from sim_core.stability import BifurcationBranch, validate_ramp
-from sim_core.track import SinusoidalTrack
+from sim_core.track.sinusoidal import SinusoidalTrack
 from sim_core.validate import positive
 
 __all__ = ['equilibrium', 'hunting_branch', 'linear_critical_speed', 'linearise']

@@ -15,11 +15,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from sim_core.errors import ParameterError
+from sim_core.integrate.lti import FirstOrderHold
 from sim_core.linear_wheelset import LinearWheelset
-from sim_core.lti import FirstOrderHold
 from sim_core.sensor import AxleSensor
 from sim_core.sensor_stream import SensorStream
-from sim_core.track import RailGeometry, TrackModel
+from sim_core.track.sinusoidal import RailGeometry, TrackModel
 from sim_core.validate import finite, positive
 from sim_core.vertical_wheelset import VerticalWheelset
 

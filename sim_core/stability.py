@@ -35,7 +35,7 @@ from sim_core import full_car, full_car_fast, half_car, half_car_fast
 from sim_core.errors import ParameterError
 from sim_core.full_car import FullCarModel
 from sim_core.half_car import HalfCarModel, HalfCarRun, RailTrack
-from sim_core.track import SinusoidalTrack
+from sim_core.track.sinusoidal import SinusoidalTrack
 from sim_core.validate import positive
 
 __all__ = [

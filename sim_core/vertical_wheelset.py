@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from sim_core.lti import FirstOrderHold
+from sim_core.integrate.lti import FirstOrderHold
 from sim_core.validate import non_negative, positive
 
 __all__ = ['VerticalWheelset']

@@ -8,10 +8,10 @@ wavelengths.
 import math
 from dataclasses import dataclass
 
-from sim_core.contact_geometry import TrackDimensions, WheelsetDimensions
+from sim_core.contact.geometry import TrackDimensions, WheelsetDimensions
+from sim_core.contact.profiles import load_profile
 from sim_core.errors import ContactError, ParameterError, ProfileError
 from sim_core.kinematic_wheelset import KinematicWheelset, ProfileSide, SideGeometry, ToroidalSide
-from sim_core.profiles import load_profile
 from vmv.errors import ScenarioError
 
 __all__ = ['KinematicSection']

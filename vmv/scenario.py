@@ -28,8 +28,8 @@ from sim_core import (
 )
 from sim_core.full_car import FullCarParams
 from sim_core.half_car import HalfCarParams
-from sim_core.random_track import RandomTrack
-from sim_core.track import TrackModel
+from sim_core.track.random_track import RandomTrack
+from sim_core.track.sinusoidal import TrackModel
 from sim_core.vehicles import VehicleModel, run_chunks, vehicle_kind, vehicle_names
 from vmv.errors import ScenarioError
 from vmv.estimators import estimator_names, streaming_names

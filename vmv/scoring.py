@@ -43,7 +43,7 @@ from inverse.trust import (
     window_slices,
 )
 from inverse.wiener import modelled_noise
-from sim_core.response import classify_response
+from sim_core.analysis.response import classify_response
 from vmv.estimators import (
     BatchEstimate,
     alignment_response,
@@ -93,7 +93,7 @@ def forced_response(
     left: NDArray[np.float64],
     spacing_m: float,
 ) -> dict[str, Any]:
-    """The leading wheelset's response to a sinusoidal forcing (sim_core.response), after the
+    """The leading wheelset's response to a sinusoidal forcing (sim_core.analysis.response), after the
     transient: relative to the centreline for an alignment, to the left rail for a gauge forcing
     (seed 002's convention); null fields without a sinusoidal forcing or with too short a record.
     """

@@ -22,7 +22,7 @@ from sim_core.full_car import STATE_NAMES, FullCarModel, FullCarParams, static_e
 from sim_core.half_car import HalfCarRun
 from sim_core.run import RunParams, RunRecord
 from sim_core.sensor import AxleSensor
-from sim_core.track import RailGeometry
+from sim_core.track.sinusoidal import RailGeometry
 from sim_core.vehicles.half_car import (
     HalfCarLinearisation,
     half_car_linearisation,

@@ -9,10 +9,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from sim_core.conicity import equivalent_conicity, kinematic_wavelength
-from sim_core.contact_geometry import build_contact_geometry
+from sim_core.contact.conicity import equivalent_conicity, kinematic_wavelength
+from sim_core.contact.geometry import build_contact_geometry
+from sim_core.contact.profiles import CANT_1_IN_40, load_simpack_profile, rail_60e1, wheel_s1002
 from sim_core.errors import ConicityError
-from sim_core.profiles import CANT_1_IN_40, load_simpack_profile, rail_60e1, wheel_s1002
 
 DATA = Path(__file__).resolve().parents[1] / 'data' / 'en15302'
 # First lateral position [mm] of each dr_ce_E*.dat (0.1 mm grid), from data/README.md.

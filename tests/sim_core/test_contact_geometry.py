@@ -10,15 +10,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.optimize import brentq, fsolve
 
-from sim_core.contact_geometry import (
+from sim_core.contact.geometry import (
     LOOKUP_FIELDS,
     ContactGeometry,
     TrackDimensions,
     WheelsetDimensions,
     build_contact_geometry,
 )
-from sim_core.errors import ContactError, FlangeClimbError, ProfileError, WheelLiftError
-from sim_core.profiles import (
+from sim_core.contact.profiles import (
     CANT_1_IN_40,
     Profile,
     circular_rail,
@@ -28,6 +27,7 @@ from sim_core.profiles import (
     toroidal_wheel,
     wheel_s1002,
 )
+from sim_core.errors import ContactError, FlangeClimbError, ProfileError, WheelLiftError
 
 R0 = 0.46
 TAPE = 0.75

@@ -6,8 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sim_core.conicity import equivalent_conicity
-from sim_core.contact_table import RSGEO_COLUMNS, load_rsgeo_table
+from sim_core.contact.conicity import equivalent_conicity
+from sim_core.contact.table import RSGEO_COLUMNS, load_rsgeo_table
 from sim_core.errors import ContactError, ProfileError
 
 RSGEO = Path(__file__).resolve().parents[2] / 'data' / 'dtu-rsgeo' / 'RSGEO_1o40.dat'

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from sim_core.corrugation import (
+from sim_core.rim.corrugation import (
     ElasticContact,
     SinusoidalCorrugation,
     elastic_wheel_response,
@@ -13,7 +13,7 @@ from sim_core.corrugation import (
     trough_acceleration_m_s2,
     wheel_centre_path,
 )
-from sim_core.rim_errors import CorrugationError, RimParameterError
+from sim_core.rim.errors import CorrugationError, RimParameterError
 
 CORR = SinusoidalCorrugation(wavelength_m=0.05, amplitude_m=100e-6)
 

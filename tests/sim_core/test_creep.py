@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from sim_core.creep import (
+from sim_core.contact.creep import (
     CREEP_LAWS,
     ContactPatch,
     creep_force,

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sim_core.contact_table import load_rsgeo_table
+from sim_core.contact.table import load_rsgeo_table
 from sim_core.full_car import (
     DYTSI_SHEAR_MODULUS_PA,
     N_DOF,
@@ -24,7 +24,7 @@ from sim_core.full_car_fast import simulate_fast
 from sim_core.full_car_peer import shipped_state, stepped_branch, transient
 from sim_core.half_car import contact_from_rsgeo
 from sim_core.stability import lateral_states, linear_critical_speed
-from sim_core.track import SinusoidalTrack
+from sim_core.track.sinusoidal import SinusoidalTrack
 
 TABLE = Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat'
 DYTSI = json.loads((Path(__file__).with_name('dytsi_full_car.json')).read_text())

@@ -5,8 +5,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sim_core.contact_geometry import build_contact_geometry
-from sim_core.contact_table import load_rsgeo_table
+from sim_core.contact.geometry import build_contact_geometry
+from sim_core.contact.profiles import rail_60e1, wheel_s1002
+from sim_core.contact.table import load_rsgeo_table
 from sim_core.errors import ParameterError
 from sim_core.half_car import (
     N_DOF,
@@ -21,8 +22,7 @@ from sim_core.half_car import (
     static_equilibrium,
     wheel_loads,
 )
-from sim_core.profiles import rail_60e1, wheel_s1002
-from sim_core.track import SinusoidalTrack
+from sim_core.track.sinusoidal import SinusoidalTrack
 
 
 @pytest.fixture(scope='module')

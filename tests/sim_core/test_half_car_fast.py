@@ -5,8 +5,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sim_core.contact_geometry import build_contact_geometry
-from sim_core.contact_table import load_rsgeo_table
+from sim_core.contact.geometry import build_contact_geometry
+from sim_core.contact.profiles import rail_60e1, wheel_s1002
+from sim_core.contact.table import load_rsgeo_table
 from sim_core.errors import ParameterError, SimulationError
 from sim_core.half_car import (
     HalfCarModel,
@@ -19,8 +20,7 @@ from sim_core.half_car import (
     wheel_loads,
 )
 from sim_core.half_car_fast import METHODS, simulate_fast
-from sim_core.profiles import rail_60e1, wheel_s1002
-from sim_core.track import RailGeometry, SinusoidalTrack
+from sim_core.track.sinusoidal import RailGeometry, SinusoidalTrack
 
 TABLE = Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat'
 

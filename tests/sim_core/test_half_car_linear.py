@@ -6,8 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sim_core.conicity import equivalent_conicity
-from sim_core.contact_table import load_rsgeo_table
+from sim_core.contact.conicity import equivalent_conicity
+from sim_core.contact.table import load_rsgeo_table
 from sim_core.errors import ParameterError
 from sim_core.half_car import (
     CONTACT_COLUMNS,
@@ -24,7 +24,7 @@ from sim_core.half_car_linear import (
     equivalent_linear_wheelset,
     linearise_track_input,
 )
-from sim_core.track import SinusoidalTrack
+from sim_core.track.sinusoidal import SinusoidalTrack
 
 TABLE = Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat'
 SPEED = 30.0

@@ -7,14 +7,14 @@ import numpy as np
 import pytest
 from scipy.special import ellipk
 
-from sim_core.errors import ContactError
-from sim_core.hertz import (
+from sim_core.contact.hertz import (
     contact_modulus,
     curvature_sums,
     hertz_contact,
     hertz_m_n,
     hertz_normal_force,
 )
+from sim_core.errors import ContactError
 
 
 @pytest.mark.parametrize(

@@ -5,9 +5,9 @@ import pytest
 from scipy.integrate import trapezoid
 
 from sim_core.errors import ParameterError
-from sim_core.isolated_defect import IsolatedDefect, SuperposedTrack
-from sim_core.random_track import RandomTrack
-from sim_core.track import SinusoidalTrack
+from sim_core.track.isolated_defect import IsolatedDefect, SuperposedTrack
+from sim_core.track.random_track import RandomTrack
+from sim_core.track.sinusoidal import SinusoidalTrack
 
 
 def test_cosine_bump_shape_peak_and_area() -> None:

@@ -5,8 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from sim_core.conicity import equivalent_conicity, kinematic_wavelength
-from sim_core.contact_geometry import TrackDimensions, WheelsetDimensions, build_contact_geometry
+from sim_core.contact.conicity import equivalent_conicity, kinematic_wavelength
+from sim_core.contact.geometry import TrackDimensions, WheelsetDimensions, build_contact_geometry
+from sim_core.contact.profiles import circular_rail, rail_60e1, toroidal_wheel, wheel_s1002
 from sim_core.errors import ContactError, ParameterError
 from sim_core.kinematic_wheelset import (
     KinematicWheelset,
@@ -15,7 +16,6 @@ from sim_core.kinematic_wheelset import (
     closed_form_equivalent_conicity,
     closed_form_linear_wavelength_m,
 )
-from sim_core.profiles import circular_rail, rail_60e1, toroidal_wheel, wheel_s1002
 
 SEED = ToroidalSide()  # b = 0.75 m, r0 = 0.45 m, α = 5°, ρr = 0.3 m, ρw = 0.7 m
 

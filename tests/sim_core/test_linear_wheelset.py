@@ -135,7 +135,7 @@ def test_speed_must_be_positive() -> None:
 
 
 def test_the_compiled_hold_loop_is_the_python_loop_and_continues_a_run() -> None:
-    from sim_core.lti import FirstOrderHold
+    from sim_core.integrate.lti import FirstOrderHold
 
     A, B = LinearWheelset().state_matrices(30.0)
     hold = FirstOrderHold.of(A, B, 0.25 / 30.0)

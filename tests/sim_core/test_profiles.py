@@ -8,8 +8,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq, minimize_scalar
 
-from sim_core.errors import ProfileError
-from sim_core.profiles import (
+from sim_core.contact.profiles import (
     CANT_1_IN_20,
     CANT_1_IN_40,
     Profile,
@@ -23,6 +22,7 @@ from sim_core.profiles import (
     toroidal_wheel,
     wheel_s1002,
 )
+from sim_core.errors import ProfileError
 
 DATA = Path(__file__).resolve().parents[1] / 'data'
 PRW = DATA / 'profiles' / 'MBench_S1002_v3.prw'

@@ -8,9 +8,9 @@ import pytest
 from scipy.signal import welch
 
 from sim_core.errors import ParameterError
-from sim_core.random_track import CosineSum, RandomTrack, filtered_white_noise, run_in_window
-from sim_core.spectra import COMPONENTS, spectrum
-from sim_core.track import SinusoidalTrack
+from sim_core.track.random_track import CosineSum, RandomTrack, filtered_white_noise, run_in_window
+from sim_core.track.sinusoidal import SinusoidalTrack
+from sim_core.track.spectra import COMPONENTS, spectrum
 
 SHORT, LONG = 2.0, 200.0
 BAND = (2 * math.pi / LONG, 2 * math.pi / SHORT)

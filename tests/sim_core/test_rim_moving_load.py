@@ -6,9 +6,8 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from sim_core.rim import RimParameters
-from sim_core.rim_errors import MovingLoadError, RimParameterError, RimStabilityError
-from sim_core.rim_moving_load import (
+from sim_core.rim.errors import MovingLoadError, RimParameterError, RimStabilityError
+from sim_core.rim.moving_load import (
     MovingLoad,
     MovingLoadScales,
     critical_speed,
@@ -20,7 +19,8 @@ from sim_core.rim_moving_load import (
     steady_state_response,
     wavenumber_roots,
 )
-from sim_core.rim_waves import (
+from sim_core.rim.params import RimParameters
+from sim_core.rim.waves import (
     critical_phase_velocity_m_s,
     free_group_velocity,
     free_phase_velocity,

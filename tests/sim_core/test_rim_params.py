@@ -8,8 +8,8 @@ import sys
 
 import pytest
 
-from sim_core.rim import RimParameters
-from sim_core.rim_errors import RimParameterError, RimStabilityError
+from sim_core.rim.errors import RimParameterError, RimStabilityError
+from sim_core.rim.params import RimParameters
 
 
 def test_seed_defaults_and_derived_scales() -> None:
@@ -55,8 +55,8 @@ def test_require_stable() -> None:
 
 def test_rim_modules_import_no_plotting_and_no_ros() -> None:
     code = (
-        'import sys, sim_core.rim, sim_core.rim_statics, sim_core.rim_waves, '
-        'sim_core.rim_moving_load, sim_core.corrugation, vmv.cli.rim; '
+        'import sys, sim_core.rim.params, sim_core.rim.statics, sim_core.rim.waves, '
+        'sim_core.rim.moving_load, sim_core.rim.corrugation, vmv.cli.rim; '
         "bad = [m for m in sys.modules if m.startswith(('matplotlib', 'rclpy')) "
         "or m.endswith('_msgs')]; print(bad)"
     )

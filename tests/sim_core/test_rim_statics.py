@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from numpy.typing import ArrayLike, NDArray
 
-from sim_core.rim import SEED_CONTACT_FORCE_N, SEED_FOUNDATION_N_PER_M2, RimParameters
-from sim_core.rim_errors import RimError, RimParameterError, RimStabilityError
-from sim_core.rim_statics import (
+from sim_core.rim.errors import RimError, RimParameterError, RimStabilityError
+from sim_core.rim.params import SEED_CONTACT_FORCE_N, SEED_FOUNDATION_N_PER_M2, RimParameters
+from sim_core.rim.statics import (
     characteristic_roots_1_m,
     decay_ratio_and_length,
     infinite_beam_deflection_m,

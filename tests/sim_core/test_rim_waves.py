@@ -5,9 +5,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from sim_core.rim import SEED_FOUNDATION_N_PER_M2, RimParameters
-from sim_core.rim_errors import RimParameterError, RimStabilityError
-from sim_core.rim_waves import (
+from sim_core.rim.errors import RimParameterError, RimStabilityError
+from sim_core.rim.params import SEED_FOUNDATION_N_PER_M2, RimParameters
+from sim_core.rim.waves import (
     angular_frequency_rad_s,
     critical_phase_velocity_m_s,
     critical_wavenumber_1_m,

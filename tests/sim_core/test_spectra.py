@@ -7,7 +7,13 @@ import numpy as np
 import pytest
 
 from sim_core.errors import ParameterError
-from sim_core.spectra import COMPONENTS, FRA_OMEGA_MIN_RAD_M, SPECTRA, TrackSpectrum, spectrum
+from sim_core.track.spectra import (
+    COMPONENTS,
+    FRA_OMEGA_MIN_RAD_M,
+    SPECTRA,
+    TrackSpectrum,
+    spectrum,
+)
 
 
 def test_german_low_alignment_values_from_the_formula() -> None:

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sim_core.errors import ParameterError
-from sim_core.track_file import MeasuredTrack
+from sim_core.track.file import MeasuredTrack
 
 GOOD = """# measured lateral geometry, metres
 s, y_left, y_right, z_level

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from sim_core.rim import RimParameters
+from sim_core.rim.params import RimParameters
 from vmv.cli.rim import add_parsers
 
 

@@ -4,7 +4,7 @@ import pytest
 
 import vmv.scenario
 from sim_core.half_car import CREEP_LAWS
-from sim_core.spectra import SPECTRA
+from sim_core.track.spectra import SPECTRA
 from vmv.estimators import streaming_names
 from vmv.scenario import SCHEMA
 from vmv.scenario_keys import DESCRIPTIONS

@@ -10,15 +10,15 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from sim_core.conicity import equivalent_conicity
-from sim_core.contact_geometry import (
+from sim_core.contact.conicity import equivalent_conicity
+from sim_core.contact.geometry import (
     ContactGeometry,
     TrackDimensions,
     WheelsetDimensions,
     build_contact_geometry,
 )
+from sim_core.contact.profiles import load_profile
 from sim_core.errors import ConicityError, ContactError, ProfileError
-from sim_core.profiles import load_profile
 
 __all__ = ['add_parsers']
 

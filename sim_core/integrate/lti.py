@@ -45,8 +45,8 @@ class FirstOrderHold:
     ) -> NDArray[np.float64]:
         """States (len(u), n) for the input samples ``u``, from ``initial`` at sample 0 (rest
         if None): a run continues from its last sample with that sample's state and input
-        first. Compiled (:mod:`sim_core.lti_kernel`); :meth:`simulate_reference` is the loop."""
-        from sim_core.lti_kernel import hold_steps  # numba only when it is needed
+        first. Compiled (:mod:`sim_core.integrate.lti_kernel`); :meth:`simulate_reference` is the loop."""
+        from sim_core.integrate.lti_kernel import hold_steps  # numba only when it is needed
 
         states = np.zeros((u.size, self.Phi.shape[0]))
         if initial is not None:

@@ -1,8 +1,8 @@
-"""The compiled step loop of :meth:`sim_core.lti.FirstOrderHold.simulate`.
+"""The compiled step loop of :meth:`sim_core.integrate.lti.FirstOrderHold.simulate`.
 
 x_{k+1} = Φ x_k + Γ1 u_k + Γ2 (u_{k+1} - u_k), written out element by element in the order of
 the Python loop (Φ x first, then the input terms), so it agrees with
-:meth:`~sim_core.lti.FirstOrderHold.simulate_reference` to rounding.
+:meth:`~sim_core.integrate.lti.FirstOrderHold.simulate_reference` to rounding.
 """
 
 import numpy as np

@@ -22,7 +22,7 @@ of eq. 3.4 is negative (compression beyond buckling) there is no real wave; the 
 NaN there.
 
 In the dimensionless units of eq. 3.6 (κ = k/a0, Ω = ω/√(c/ρA), V = v/(4cEI/(ρA)²)^{1/4}, see
-:mod:`sim_core.rim_moving_load`) eq. 3.4 reads Ω_f(κ) = √(1 − eκ² + κ⁴/4), with the softening
+:mod:`sim_core.rim.moving_load`) eq. 3.4 reads Ω_f(κ) = √(1 − eκ² + κ⁴/4), with the softening
 e = 1/R_B² − N_B; V_f = Ω_f/κ is smallest, √(1 − e), at κ = √2, and V_gr = (κ³ − 2eκ)/(2Ω_f).
 """
 
@@ -32,8 +32,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from sim_core.rim import RimParameters
-from sim_core.rim_errors import RimParameterError, check_softening
+from sim_core.rim.errors import RimParameterError, check_softening
+from sim_core.rim.params import RimParameters
 
 __all__ = [
     'DispersionCurve',
@@ -144,7 +144,7 @@ def critical_phase_velocity_m_s(params: RimParameters) -> float:
     """Minimum (critical) phase velocity v_cr = √((2√(cEI) + N0 − EI/R²)/(ρA)) [m/s].
 
     Also the critical speed of a constant load moving along the rim
-    (:func:`sim_core.rim_moving_load.critical_speed`).
+    (:func:`sim_core.rim.moving_load.critical_speed`).
 
     Raises
     ------

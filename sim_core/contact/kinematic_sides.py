@@ -5,7 +5,7 @@ The kinematic wheelset of :mod:`sim_core.kinematic_wheelset` sees each side thro
 outward coordinates u (wheel) and q (rail) from the central contact point, r(0) = r0,
 r'(0) = -tan α, h(0) = 0, h'(0) = tan α. :class:`ToroidalSide` is the analytic toroidal wheel on a
 circular rail head of seed 000 §2.3 (and its cone and knife-edge limits), :class:`ProfileSide` a
-tabulated :class:`~sim_core.profiles.Profile` pair. The closed forms of seed 000 Eqs. (22)-(23)
+tabulated :class:`~sim_core.contact.profiles.Profile` pair. The closed forms of seed 000 Eqs. (22)-(23)
 are here for comparison with the numerical model.
 
 References: Meijaard (2016), seed 000, Eqs. (3)-(4), (21)-(23).
@@ -19,14 +19,14 @@ from typing import Protocol
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from sim_core.contact_geometry import (
+from sim_core.contact.geometry import (
     ContactGeometry,
     TrackDimensions,
     WheelsetDimensions,
     build_contact_geometry,
 )
+from sim_core.contact.profiles import Profile
 from sim_core.errors import ContactError, ParameterError
-from sim_core.profiles import Profile
 from sim_core.validate import finite, positive
 
 __all__ = [
@@ -178,10 +178,10 @@ class _Cubic:
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)
 class ProfileSide:
-    """A tabulated wheel/rail :class:`~sim_core.profiles.Profile` pair about its central contact.
+    """A tabulated wheel/rail :class:`~sim_core.contact.profiles.Profile` pair about its central contact.
 
     Build it with :meth:`from_profiles`, which finds the central contact point by the rigid
-    contact geometry of :mod:`sim_core.contact_geometry` at y = 0 and keeps its zero-yaw table
+    contact geometry of :mod:`sim_core.contact.geometry` at y = 0 and keeps its zero-yaw table
     (``table``) to locate jumps of the contact point; with yaw the jump is taken where it is at
     zero yaw, an approximation of the order of the yaw angle.
     """

@@ -23,8 +23,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import brentq
 
+from sim_core.contact.profiles import Profile
 from sim_core.errors import ContactError, FlangeClimbError, ProfileError, WheelLiftError
-from sim_core.profiles import Profile
 
 __all__ = [
     'LOOKUP_FIELDS',
@@ -354,7 +354,7 @@ class ContactGeometry:
         First order in the deviation from the tabulated rigid-contact roll φc(y) and heave zc(y):
         the vertical gap at a wheel is (z - zc) ± (φ - φc) Y with Y the lateral arm of its
         contact point, and the normal approach is -gap cos δ. Feed it to
-        :func:`~sim_core.hertz.hertz_normal_force`.
+        :func:`~sim_core.contact.hertz.hertz_normal_force`.
 
         Raises
         ------

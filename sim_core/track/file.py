@@ -17,8 +17,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from sim_core.errors import ParameterError
-from sim_core.random_track import run_in_window
-from sim_core.track import RailGeometry
+from sim_core.track.random_track import run_in_window
+from sim_core.track.sinusoidal import RailGeometry
 from sim_core.validate import non_negative, readonly_array
 
 __all__ = ['MeasuredTrack']

@@ -44,8 +44,8 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from sim_core.rim import RimParameters
-from sim_core.rim_errors import RimParameterError, RimStabilityError, check_finite
+from sim_core.rim.errors import RimParameterError, RimStabilityError, check_finite
+from sim_core.rim.params import RimParameters
 
 __all__ = [
     'characteristic_roots_1_m',

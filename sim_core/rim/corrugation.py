@@ -37,13 +37,13 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from sim_core.rim import SEED_CONTACT_FORCE_N
-from sim_core.rim_errors import (
+from sim_core.rim.errors import (
     CorrugationError,
     RimParameterError,
     check_non_negative,
     check_positive,
 )
+from sim_core.rim.params import SEED_CONTACT_FORCE_N
 
 __all__ = [
     'DEFAULT_WHEEL_RADIUS_M',

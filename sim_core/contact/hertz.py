@@ -66,7 +66,7 @@ def curvature_sums(
 
     A = cos δ / (2 r), B = (κ_wheel + κ_rail) / 2, with δ the contact angle relative to the
     wheel's radial direction (the wheelset-frame angle) and the lateral profile curvatures
-    positive when convex (as in :class:`~sim_core.contact_geometry.ContactGeometry`).
+    positive when convex (as in :class:`~sim_core.contact.geometry.ContactGeometry`).
     """
     r = np.asarray(rolling_radius_m, dtype=np.float64)
     a_sum = np.cos(np.asarray(contact_angle_rad, dtype=np.float64)) / (2.0 * r)

@@ -8,7 +8,7 @@ An :class:`IsolatedDefect` is a single bump of length L centred at s_c in one co
 and zero outside |s - s_c| < L/2. The component is ``'alignment'``, ``'gauge'``, ``'level'``,
 or one rail: ``'left'`` (y_left = d: alignment d/2, gauge +d) or ``'right'`` (alignment d/2,
 gauge -d), DESIGN.md conventions. Every class here has the interface of
-:class:`~sim_core.track.SinusoidalTrack` (:class:`Track`).
+:class:`~sim_core.track.sinusoidal.SinusoidalTrack` (:class:`Track`).
 """
 
 import math
@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from sim_core.errors import ParameterError
-from sim_core.track import RailGeometry
+from sim_core.track.sinusoidal import RailGeometry
 from sim_core.validate import finite, positive
 
 __all__ = ['DEFECT_COMPONENTS', 'IsolatedDefect', 'SuperposedTrack', 'Track']

@@ -10,8 +10,8 @@ arc s = Rφ obeys (the undifferentiated form of eq. 2.7 with the inertia and dam
 
 so the curvature 1/R acts like a compressive force EI/R². Dropping it (R → ∞) gives the straight
 beam under axial force N0. This module holds the parameters and the derived scales every rim model
-uses; the models live in :mod:`sim_core.rim_statics`, :mod:`sim_core.rim_waves` and
-:mod:`sim_core.rim_moving_load`.
+uses; the models live in :mod:`sim_core.rim.statics`, :mod:`sim_core.rim.waves` and
+:mod:`sim_core.rim.moving_load`.
 
 Seed values (section 2): E = 2.1e11 N/m², I = 3.93e-6 m⁴, A = 9.26e-3 m², R = 0.4325 m,
 F = 1.2e5 N, ρ = 7800 kg/m³ (section 3) and c1 = 2.26e8 N/m², c2 = c1/10, c3 = c1/100. The text of
@@ -23,7 +23,7 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
-from sim_core.rim_errors import RimStabilityError, check_finite, check_non_negative, check_positive
+from sim_core.rim.errors import RimStabilityError, check_finite, check_non_negative, check_positive
 
 __all__ = [
     'SEED_CONTACT_FORCE_N',

@@ -1,4 +1,4 @@
-"""Random track irregularities synthesised from the spectra of :mod:`sim_core.spectra`.
+"""Random track irregularities synthesised from the spectra of :mod:`sim_core.track.spectra`.
 
 **Sum of cosines** (REFERENCE.md §7): between the wavenumbers Ω_min = 2π/λ_max and
 Ω_max = 2π/λ_min, K log-spaced bins of widths ΔΩ_k each get one cosine
@@ -26,8 +26,8 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import cholesky, expm, solve_continuous_lyapunov
 
 from sim_core.errors import ParameterError
-from sim_core.spectra import COMPONENTS, TrackSpectrum
-from sim_core.track import RailGeometry
+from sim_core.track.sinusoidal import RailGeometry
+from sim_core.track.spectra import COMPONENTS, TrackSpectrum
 from sim_core.validate import non_negative, positive
 
 __all__ = ['CosineSum', 'RandomTrack', 'filtered_white_noise', 'run_in_window']
@@ -124,7 +124,7 @@ def _uniform(s: Array) -> bool:
 class RandomTrack:
     """Random alignment, gauge and level from a spectrum of REFERENCE.md §7, seeded.
 
-    Same interface as :class:`~sim_core.track.SinusoidalTrack`. ``spectrum`` is ``'german'``
+    Same interface as :class:`~sim_core.track.sinusoidal.SinusoidalTrack`. ``spectrum`` is ``'german'``
     (``level`` ``'low'`` or ``'high'``) or ``'fra'`` (``level`` ``'1'`` … ``'6'``; no gauge
     spectrum, so gauge is 0). The three components are independent, drawn in the order
     alignment, level, gauge from ``np.random.default_rng(seed)``; ``*_scale`` multiplies a

@@ -26,7 +26,7 @@ load c_g = D_κ/(8(Vκ − Ω)) > 0, the Sommerfeld radiation condition) form th
 load (X > 0), the others the field behind; Ŵ, Ŵ', Ŵ'' are continuous at X = 0 and Ŵ''' jumps by 8.
 Both rules agree: with small damping real roots move to Im κ of the sign of c_g.
 
-The free waves in these units (Ω_f, V_f, V_gr) are in :mod:`sim_core.rim_waves`. Resonances
+The free waves in these units (Ω_f, V_f, V_gr) are in :mod:`sim_core.rim.waves`. Resonances
 (double real roots of D at μ = 0) lie where the load speed equals a group velocity::
 
     V = |V_gr(κ)|,   Ω = |κ V_gr(κ) − Ω_f(κ)|,   κ > 0
@@ -42,15 +42,15 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from sim_core.rim import RimParameters
-from sim_core.rim_errors import (
+from sim_core.rim.errors import (
     MovingLoadError,
     RimParameterError,
     check_finite,
     check_non_negative,
     check_softening,
 )
-from sim_core.rim_waves import free_group_velocity, free_wave_frequency
+from sim_core.rim.params import RimParameters
+from sim_core.rim.waves import free_group_velocity, free_wave_frequency
 
 __all__ = [
     'MovingLoad',

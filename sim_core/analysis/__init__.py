@@ -1,0 +1,1 @@
+"""Analysis of simulated motion: oscillation measures and the classification of forced responses."""

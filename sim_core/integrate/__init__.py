@@ -1,0 +1,1 @@
+"""Time integration shared by the vehicles: exact discretisation of linear time-invariant models."""

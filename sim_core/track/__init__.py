@@ -1,0 +1,1 @@
+"""Track geometry: sinusoidal and measured tracks, random irregularities and their spectra, defects."""
