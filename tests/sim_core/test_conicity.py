@@ -11,7 +11,8 @@ from hypothesis import strategies as st
 
 from sim_core.contact.conicity import equivalent_conicity, kinematic_wavelength
 from sim_core.contact.geometry import build_contact_geometry
-from sim_core.contact.profiles import CANT_1_IN_40, load_simpack_profile, rail_60e1, wheel_s1002
+from sim_core.contact.profile_files import load_simpack_profile
+from sim_core.contact.profiles import CANT_1_IN_40, rail_60e1, wheel_s1002
 from sim_core.errors import ConicityError
 
 DATA = Path(__file__).resolve().parents[1] / 'data' / 'en15302'

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq, minimize_scalar
 
+from sim_core.contact.profile_files import load_profile, load_profile_text_mm, load_simpack_profile
 from sim_core.contact.profiles import (
     CANT_1_IN_20,
     CANT_1_IN_40,
@@ -15,9 +16,6 @@ from sim_core.contact.profiles import (
     _s1002_radius_offset_mm,  # the piecewise definition itself
     circular_rail,
     conical_wheel,
-    load_profile,
-    load_profile_text_mm,
-    load_simpack_profile,
     rail_60e1,
     toroidal_wheel,
     wheel_s1002,

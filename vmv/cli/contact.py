@@ -17,7 +17,7 @@ from sim_core.contact.geometry import (
     WheelsetDimensions,
     build_contact_geometry,
 )
-from sim_core.contact.profiles import load_profile
+from sim_core.contact.profile_files import load_profile
 from sim_core.errors import ConicityError, ContactError, ProfileError
 
 __all__ = ['add_parsers']
