@@ -9,6 +9,7 @@
 | kalman_rts | no | the same filter with the full Rauch–Tung–Striebel smoother over the run |
 | kalman_full | no | steady-state Kalman/RTS on the vehicle's full linearised state space (inverse/kalman_state_space.py) |
 | unscented_rts | no | unscented Kalman/RTS smoother on the nonlinear lateral half car (inverse/unscented.py, inverse/unscented_estimator.py) |
+| unscented | yes | the same filter with fixed-lag smoothing (estimator.unscented_lag_m; inverse/unscented_lag.py) |
 
 Each is built from the vehicle as the estimators model it
 (:class:`~sim_core.vehicles.EstimatorVehicle`): kinematic takes b and r0 of the equivalent wheelset
@@ -166,6 +167,12 @@ def _unscented_rts(
     return _smoothed(result, context, lateral, yaw, vertical)
 
 
+def _unscented(context: EstimatorContext) -> StreamingEstimator:
+    from inverse.unscented_estimator import unscented_lag_estimator  # numba only when it runs
+
+    return unscented_lag_estimator(context)
+
+
 register_estimator(_kinematic_family('raw'))
 register_estimator(_kinematic_family('kinematic'))
 register_estimator(
@@ -199,5 +206,12 @@ register_estimator(
         'unscented_rts',
         'unscented Kalman/RTS smoother on the nonlinear lateral half car and its contact table',
         batch=_unscented_rts,
+    )
+)
+register_estimator(
+    EstimatorKind(
+        'unscented',
+        'the same unscented filter with fixed-lag smoothing (streaming)',
+        streaming=_unscented,
     )
 )

@@ -79,6 +79,7 @@ __all__ = [
     'KalmanResult',
     'NisTest',
     'discretise',
+    'grid_steps',
     'kalman_batch',
     'kalman_smooth',
     'nis_consistency',
@@ -338,6 +339,27 @@ def _gain(
     return np.asarray(np.linalg.solve(P_p, J @ P_f).T, dtype=np.float64)
 
 
+def grid_steps(last: tuple[int, float] | None, stamp_ns: int, s_m: float, spacing_m: float) -> int:
+    """Spacings from the previous sample ``last`` (stamp, s; None: this is the first) to this one:
+    a streaming estimator's input check (stamps increasing, s advancing by whole spacings within
+    a quarter spacing)."""
+    if last is None:
+        return 0
+    last_stamp, last_s = last
+    if stamp_ns <= last_stamp:
+        raise EstimatorError(
+            f'samples must arrive in increasing stamp order, got {stamp_ns} after {last_stamp}'
+        )
+    ratio = (s_m - last_s) / spacing_m
+    steps = round(ratio)
+    if steps < 1 or abs(ratio - steps) > 0.25:
+        raise EstimatorError(
+            f'distance must advance by whole spacings of {spacing_m} m, got '
+            f'{s_m - last_s!r} m at stamp {stamp_ns}'
+        )
+    return steps
+
+
 class KalmanEstimator:
     """Streaming filter with optional fixed-lag smoothing of L = ``params.lag_samples`` samples.
 
@@ -373,30 +395,13 @@ class KalmanEstimator:
         """Distance by which the estimate trails the measurement when there are no gaps [m]."""
         return self.params.delay_m
 
-    def _steps(self, stamp_ns: int, s_m: float) -> int:
-        if self._last is None:
-            return 0
-        last_stamp, last_s = self._last
-        if stamp_ns <= last_stamp:
-            raise EstimatorError(
-                f'samples must arrive in increasing stamp order, got {stamp_ns} after {last_stamp}'
-            )
-        ratio = (s_m - last_s) / self.params.spacing_m
-        steps = round(ratio)
-        if steps < 1 or abs(ratio - steps) > 0.25:
-            raise EstimatorError(
-                f'distance must advance by whole spacings of {self.params.spacing_m} m, got '
-                f'{s_m - last_s!r} m at stamp {stamp_ns}'
-            )
-        return steps
-
     def _predict(
         self, stamp_ns: int, s_m: float, lateral_m: float, yaw_rad: float
     ) -> NDArray[np.float64]:
         """Validate the sample and predict over the gap; the Jacobian of the gap (dim, dim)."""
         if not all(math.isfinite(v) for v in (s_m, lateral_m, yaw_rad)):
             raise EstimatorError(f'non-finite sample at stamp {stamp_ns}')
-        steps = self._steps(stamp_ns, s_m)
+        steps = grid_steps(self._last, stamp_ns, s_m, self.params.spacing_m)
         f = self.filter
         if steps == 0:
             return np.eye(self.params.dim)

@@ -74,6 +74,9 @@ class EstimatorOptions(Protocol):
     def kalman_lag_m(self) -> float: ...
 
     @property
+    def unscented_lag_m(self) -> float: ...
+
+    @property
     def estimate_conicity(self) -> bool: ...
 
 

@@ -47,7 +47,7 @@ from inverse.half_car_lateral import N_LATERAL_STATE, LateralHalfCar, propagate
 from inverse.kalman import discretise
 from inverse.shaping import GERMAN_LOW_A, shaping_filter
 
-__all__ = ['UnscentedParams', 'UnscentedResult', 'unscented_smooth']
+__all__ = ['UnscentedFilter', 'UnscentedParams', 'UnscentedResult', 'unscented_smooth']
 
 Array = NDArray[np.float64]
 _HALF = N_LATERAL_STATE // 2
@@ -246,74 +246,113 @@ def _sigma_points(mean: Array, P: Array, alpha: float) -> Array:
     return np.concatenate([mean[None, :], mean + spread, mean - spread])
 
 
+class UnscentedFilter:
+    """The unscented filter's state on one record: :meth:`update` with a sample, :meth:`failure`
+    to check it, :meth:`predict` to the next (what the batch smoother and the fixed-lag one of
+    :mod:`inverse.unscented_lag` share).
+
+    After :meth:`update`: ``innovation`` (2,), ``S_inv`` (2, 2) and ``gain`` K (n, 2) of that
+    sample; after :meth:`predict`: ``cross`` C = cov(z_k, z_{k+1}) (n, n) of the step.
+    """
+
+    def __init__(self, params: UnscentedParams, y0_m: float, psi0_rad: float) -> None:
+        self.params = params
+        self.layout = layout = _layout(params)
+        n = layout.n
+        self._Phi_w, Q_w, stationary = _track_matrices(params)
+        self._Q = _process_noise(params, layout, Q_w)
+        H = np.zeros((2, n))
+        H[0, 0] = H[1, 1] = H[1, layout.bias] = 1.0
+        if params.lateral_bias_walk_m_per_sqrt_m is not None:
+            H[0, layout.bias + 1] = 1.0
+        self.H = H
+        self._R = np.diag([params.lateral_noise_std_m**2, params.yaw_noise_std_rad**2])
+        self.mean, self.P = _prior(params, layout, stationary, y0_m, psi0_rad)
+        self._w_mean, self._w_cov = _weights(n, params.spread_alpha)
+        self.innovation = np.zeros(2)
+        self.S_inv = np.zeros((2, 2))
+        self.gain = np.zeros((n, 2))
+        self.cross = np.zeros((n, n))
+
+    def update(self, lateral_m: float, yaw_rad: float) -> float:
+        """The Kalman update with one measured y, ψ; returns its NIS."""
+        H, mean, P = self.H, self.mean, self.P
+        innovation = np.array([lateral_m, yaw_rad]) - H @ mean
+        S = H @ P @ H.T + self._R
+        K = np.linalg.solve(S, H @ P).T
+        nis = float(innovation @ np.linalg.solve(S, innovation))
+        self.mean = mean + K @ innovation
+        P = P - K @ S @ K.T
+        self.P = 0.5 * (P + P.T)
+        self.innovation, self.gain, self.S_inv = innovation, K, np.linalg.inv(S)
+        return nis
+
+    def failure(self) -> str:
+        """Why the state cannot go on ('' while it is finite and both wheelsets on the table)."""
+        mean, layout = self.mean, self.layout
+        if not (np.all(np.isfinite(mean)) and np.all(np.isfinite(self.P))):
+            return 'the state became non-finite'
+        contact = (
+            mean[0] - mean[layout.a],
+            mean[2] - mean[layout.a + 2 + math.floor(layout.lag)],
+        )
+        low, high = self.params.vehicle.u_range_m
+        if all(low < u < high for u in contact):
+            return ''
+        return (
+            f'a wheelset left the contact table (relative displacement '
+            f'{max(contact, key=abs) * 1e3:.2f} mm, table {low * 1e3:.1f}…{high * 1e3:.1f} mm)'
+        )
+
+    def predict(self) -> None:
+        """Move mean and covariance over one spacing by the unscented transform."""
+        points = _sigma_points(self.mean, self.P, self.params.spread_alpha)
+        moved = _step(points, self.params, self.layout, self._Phi_w)
+        w_mean, w_cov = self._w_mean, self._w_cov
+        mean_next = w_mean @ moved
+        d_before, d_after = points - self.mean, moved - mean_next
+        self.cross = (d_before * w_cov[:, None]).T @ d_after
+        self.P = (d_after * w_cov[:, None]).T @ d_after + self._Q
+        self.mean = mean_next
+
+
 def unscented_smooth(
     params: UnscentedParams, lateral_m: ArrayLike, yaw_rad: ArrayLike
 ) -> UnscentedResult:
-    """Cubature filter and RTS smoother over a whole record on the uniform grid.
+    """Unscented filter and RTS smoother over a whole record on the uniform grid.
 
     Parameters
     ----------
     lateral_m, yaw_rad : (n,) measured y [m] and ψ [rad] of the leading wheelset, one per spacing
     """
     y, psi = measured_pair(lateral_m, yaw_rad)
-    layout = _layout(params)
+    f = UnscentedFilter(params, float(y[0]), float(psi[0]))
+    layout = f.layout
     n = layout.n
-    Phi_w, Q_w, stationary = _track_matrices(params)
-    Q = _process_noise(params, layout, Q_w)
-    H = np.zeros((2, n))
-    H[0, 0] = H[1, 1] = H[1, layout.bias] = 1.0
-    if params.lateral_bias_walk_m_per_sqrt_m is not None:
-        H[0, layout.bias + 1] = 1.0
-    R = np.diag([params.lateral_noise_std_m**2, params.yaw_noise_std_rad**2])
-    low, high = params.vehicle.u_range_m
     samples = y.size
     m_f, m_p = np.empty((samples, n)), np.empty((samples, n))
     D, gain = np.empty((samples, n, n)), np.empty((samples, n, n))
     accepted = np.zeros((n, n))  # the filtered covariance of the last sample kept
     nis = np.empty(samples)
-    mean, P = _prior(params, layout, stationary, float(y[0]), float(psi[0]))
-    w_mean, w_cov = _weights(n, params.spread_alpha)
     stop_reason, stop = '', samples
     for k in range(samples):
-        m_p[k] = mean
-        innovation = np.array([y[k], psi[k]]) - H @ mean
-        S = H @ P @ H.T + R
-        K = np.linalg.solve(S, H @ P).T
-        nis[k] = innovation @ np.linalg.solve(S, innovation)
-        mean = mean + K @ innovation
-        P = P - K @ S @ K.T
-        P = 0.5 * (P + P.T)
-        m_f[k] = mean
-        contact = (
-            mean[0] - mean[layout.a],
-            mean[2] - mean[layout.a + 2 + math.floor(layout.lag)],
-        )
-        if not (np.all(np.isfinite(mean)) and np.all(np.isfinite(P))):
-            stop_reason, stop = 'the state became non-finite', k
-            break
-        if not all(low < u < high for u in contact):
-            stop_reason = (
-                f'a wheelset left the contact table (relative displacement '
-                f'{max(contact, key=abs) * 1e3:.2f} mm, table {low * 1e3:.1f}…{high * 1e3:.1f} mm)'
-            )
+        m_p[k] = f.mean
+        nis[k] = f.update(float(y[k]), float(psi[k]))
+        m_f[k] = f.mean
+        stop_reason = f.failure()
+        if stop_reason:
             stop = k
             break
-        accepted = P
+        accepted = P = f.P
         if k == samples - 1:
             break
-        points = _sigma_points(mean, P, params.spread_alpha)
-        moved = _step(points, params, layout, Phi_w)
-        mean_next = w_mean @ moved
-        d_before, d_after = points - mean, moved - mean_next
-        C = (d_before * w_cov[:, None]).T @ d_after
-        P_next = (d_after * w_cov[:, None]).T @ d_after + Q
+        f.predict()
         try:
-            gain[k] = np.linalg.solve(P_next, C.T).T
+            gain[k] = np.linalg.solve(f.P, f.cross.T).T
         except np.linalg.LinAlgError:
             stop_reason, stop = 'the predicted covariance became singular', k + 1
             break
-        D[k] = P - gain[k] @ P_next @ gain[k].T
-        mean, P = mean_next, P_next
+        D[k] = P - gain[k] @ f.P @ gain[k].T
     if stop < 2:
         raise EstimatorError(f'the unscented filter stopped at its start: {stop_reason}')
     last = stop - 1 if stop_reason else samples - 1

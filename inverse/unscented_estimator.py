@@ -1,5 +1,5 @@
-"""The unscented smoother (``unscented_rts``) built from an estimator context: model, refusals,
-estimate.
+"""The unscented smoothers (``unscented_rts`` and its streaming fixed-lag form ``unscented``)
+built from an estimator context: model, refusals, estimate.
 
 The estimator's vehicle is the reduced nonlinear lateral half car
 (:mod:`inverse.half_car_lateral`) of the half car the estimators model (the context's
@@ -30,17 +30,19 @@ from inverse.kalman_model import SensorBiasWalks
 from inverse.registry import EstimatorContext
 from inverse.shaping import GERMAN_HIGH_A, GERMAN_LOW_A
 from inverse.unscented import UnscentedParams, UnscentedResult, unscented_smooth
+from inverse.unscented_lag import UnscentedLagEstimator
 from inverse.wiener import modelled_noise
 from sim_core.vehicles.half_car import HalfCarLinearisation
 
-__all__ = ['unscented_estimate', 'unscented_params']
+__all__ = ['unscented_estimate', 'unscented_lag_estimator', 'unscented_params']
 
 
-def unscented_params(context: EstimatorContext) -> UnscentedParams:
-    """The smoother's parameters for ``context``; EstimatorError for what it cannot represent."""
+def unscented_params(context: EstimatorContext, method: str = 'unscented_rts') -> UnscentedParams:
+    """The smoother's parameters for ``context``; EstimatorError (naming ``method``) for what it
+    cannot represent."""
     if not isinstance(context.vehicle, HalfCarLinearisation):
         raise EstimatorError(
-            'unscented_rts models the half car on its contact table (vehicle_model half_car '
+            f'{method} models the half car on its contact table (vehicle_model half_car '
             'or full_car); this vehicle is not one'
         )
     a, scale = GERMAN_LOW_A, 1.0
@@ -48,14 +50,14 @@ def unscented_params(context: EstimatorContext) -> UnscentedParams:
     if prior is not None:
         if prior.spectrum != 'german':
             raise EstimatorError(
-                f"unscented_rts's track prior is the German spectrum; random_track.spectrum "
+                f"{method}'s track prior is the German spectrum; random_track.spectrum "
                 f'{prior.spectrum!r} cannot be represented'
             )
         a = GERMAN_HIGH_A if prior.level == 'high' else GERMAN_LOW_A
         scale = prior.alignment_scale * math.sqrt(a / GERMAN_LOW_A)
         a *= prior.alignment_scale**2
         if scale <= 0.0:
-            raise EstimatorError('random_track.alignment_scale must be > 0 for unscented_rts')
+            raise EstimatorError(f'random_track.alignment_scale must be > 0 for {method}')
     speed = context.speed_m_s
     model = context.vehicle.model
     walks = SensorBiasWalks.from_sensor(context.sensor, speed)
@@ -91,3 +93,9 @@ def unscented_estimate(
             f'{result.stop_reason}'
         )
     return result
+
+
+def unscented_lag_estimator(context: EstimatorContext) -> UnscentedLagEstimator:
+    """The streaming fixed-lag smoother (``unscented``) over ``estimator.unscented_lag_m``."""
+    lag = round(context.options.unscented_lag_m / context.spacing_m)
+    return UnscentedLagEstimator(unscented_params(context, 'unscented'), lag, 'unscented')

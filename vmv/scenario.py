@@ -72,6 +72,7 @@ class EstimatorSection:
     pass_wavelength_m: float = 3.0
     stop_wavelength_m: float = 2.0
     kalman_lag_m: float = 10.0
+    unscented_lag_m: float = 20.0
     estimate_conicity: bool = False
     model_stiffness_error: float = 0.0
     model_friction_error: float = 0.0
@@ -92,6 +93,10 @@ class EstimatorSection:
             )
         if not (math.isfinite(self.kalman_lag_m) and 0.0 <= self.kalman_lag_m <= 200.0):
             raise ScenarioError(f'kalman_lag_m must be in [0, 200] m, got {self.kalman_lag_m!r}')
+        if not (math.isfinite(self.unscented_lag_m) and 0.0 <= self.unscented_lag_m <= 200.0):
+            raise ScenarioError(
+                f'unscented_lag_m must be in [0, 200] m, got {self.unscented_lag_m!r}'
+            )
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)

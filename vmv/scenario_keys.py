@@ -216,14 +216,16 @@ DESCRIPTIONS: dict[str, str] = {
     'distance, encoder quantisation (<= spacing/100) [m]',
     'sensor.seed': 'seed of the sensor errors (white noise, drift and odometry streams; same '
     'seed, same errors; >= 0)',
-    'estimator.method': 'live estimator: raw | kinematic | kalman (wiener and kalman_rts are '
-    'computed offline in every report)',
+    'estimator.method': 'live estimator: raw | kinematic | kalman | unscented (wiener, '
+    'kalman_rts, kalman_full and unscented_rts are computed offline in every report)',
     'estimator.pass_wavelength_m': 'Kaiser low-pass of the raw, kinematic and wiener alignment and '
     'of the level: wavelengths >= this pass [m]',
     'estimator.stop_wavelength_m': 'Kaiser low-pass: wavelengths <= this are stopped (shorter than '
     'the pass wavelength, >= 2 sample spacings) [m]',
     'estimator.kalman_lag_m': 'kalman: fixed-lag smoothing distance behind the newest sample '
     '(0: filter only; at most 200) [m]',
+    'estimator.unscented_lag_m': 'unscented: fixed-lag smoothing distance behind the newest '
+    'sample (0: filter only; at most 200) [m]',
     'estimator.estimate_conicity': 'kalman and kalman_rts: also estimate the equivalent conicity '
     "as a state, from the vehicle's as the initial guess",
     'estimator.model_stiffness_error': "relative error of the estimators' primary suspension "
