@@ -9,7 +9,7 @@
 | kalman_rts | no | the same filter with the full Rauch–Tung–Striebel smoother over the run |
 | kalman_full | no | steady-state Kalman/RTS on the vehicle's full linearised state space (inverse/kalman_state_space.py) |
 | unscented_rts | no | unscented Kalman/RTS smoother on the nonlinear lateral half car (inverse/unscented.py, inverse/unscented_estimator.py) |
-| unscented | yes | the same filter with fixed-lag smoothing (estimator.unscented_lag_m; inverse/unscented_lag.py) |
+| unscented | yes | the same filter with fixed-lag smoothing (estimator.unscented_lag_m; inverse/unscented_lag.py); scored where it is the live method only |
 
 Each is built from the vehicle as the estimators model it
 (:class:`~sim_core.vehicles.EstimatorVehicle`): kinematic takes b and r0 of the equivalent wheelset
@@ -213,5 +213,6 @@ register_estimator(
         'unscented',
         'the same unscented filter with fixed-lag smoothing (streaming)',
         streaming=_unscented,
+        always_scored=False,  # unscented_rts is scored in every report; this where it is live
     )
 )

@@ -32,6 +32,7 @@ __all__ = [
     'estimator_names',
     'register_estimator',
     'run_batch',
+    'scored_names',
     'streaming_names',
 ]
 
@@ -115,12 +116,17 @@ StreamingForm = Callable[[EstimatorContext], StreamingEstimator]
 
 @dataclass(frozen=True, slots=True)
 class EstimatorKind:
-    """A registered estimator: name, one-line description, batch and/or streaming form."""
+    """A registered estimator: name, one-line description, batch and/or streaming form.
+
+    ``always_scored`` False: a report scores it only where it is the live method (a streaming
+    approximation of a batch method every report already scores, too costly to repeat).
+    """
 
     name: str
     description: str
     batch: BatchForm | None = None
     streaming: StreamingForm | None = None
+    always_scored: bool = True
 
     def __post_init__(self) -> None:
         if self.batch is None and self.streaming is None:
@@ -149,6 +155,11 @@ def estimator_kind(name: str) -> EstimatorKind:
 def estimator_names() -> tuple[str, ...]:
     """Every registered estimator, in registration order."""
     return tuple(_KINDS)
+
+
+def scored_names(live: str) -> tuple[str, ...]:
+    """The estimators a report scores when ``live`` runs in the node."""
+    return tuple(name for name, kind in _KINDS.items() if kind.always_scored or name == live)
 
 
 def streaming_names() -> tuple[str, ...]:

@@ -269,10 +269,10 @@ class UnscentedFilter:
         self._R = np.diag([params.lateral_noise_std_m**2, params.yaw_noise_std_rad**2])
         self.mean, self.P = _prior(params, layout, stationary, y0_m, psi0_rad)
         self._w_mean, self._w_cov = _weights(n, params.spread_alpha)
-        self.innovation = np.zeros(2)
-        self.S_inv = np.zeros((2, 2))
-        self.gain = np.zeros((n, 2))
-        self.cross = np.zeros((n, n))
+        self.innovation: Array = np.zeros(2)
+        self.S_inv: Array = np.zeros((2, 2))
+        self.gain: Array = np.zeros((n, 2))
+        self.cross: Array = np.zeros((n, n))
 
     def update(self, lateral_m: float, yaw_rad: float) -> float:
         """The Kalman update with one measured y, ψ; returns its NIS."""
@@ -284,7 +284,8 @@ class UnscentedFilter:
         self.mean = mean + K @ innovation
         P = P - K @ S @ K.T
         self.P = 0.5 * (P + P.T)
-        self.innovation, self.gain, self.S_inv = innovation, K, np.linalg.inv(S)
+        self.innovation, self.gain = innovation, np.asarray(K, dtype=np.float64)
+        self.S_inv = np.asarray(np.linalg.inv(S), dtype=np.float64)
         return nis
 
     def failure(self) -> str:

@@ -2,7 +2,10 @@
 
 Publishes track/estimate (``header.stamp`` = the time the leading wheelset was at that s, so the
 delayed estimate lines up with track/truth) and its health on /diagnostics. The method is
-``estimator.method`` (raw | kinematic); gauge is published as NaN: not observable by these methods.
+``estimator.method`` (any with a streaming form: raw, kinematic, kalman, unscented); gauge is
+published as NaN: not observable by these methods. An estimator that diverges (``unscented``:
+its posterior left the contact table) ends its estimate there: nothing more is published, and
+its status on /diagnostics is ERROR with the reason and the distance.
 It ends when the last sample of the run arrived, or the simulator said the run stopped early
 (statuses of its own vehicle only: ``hardware_id``); on SIGINT/SIGTERM it flushes the filter,
 publishes what it has and exits 0.
@@ -20,6 +23,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from bags import joints_cdr, parse_diagnostics, parse_joints, parse_odometry
+from inverse import EstimatorError
 from ros_nodes.convert import (
     data_qos,
     declare_scenario,
@@ -49,6 +53,7 @@ class EstimatorNode(Node):
         self._distances: dict[int, float] = {}
         self.published = 0
         self.gaps = 0
+        self.stopped = ''  # why the estimate ended early, with the distance
         self.done = False
         self._previous_ns: int | None = None
         self._estimates = self.create_publisher(JointState, 'track/estimate', estimate_qos())
@@ -101,7 +106,12 @@ class EstimatorNode(Node):
             self.gaps += 1
             self.get_logger().warning(f'input gap before stamp {stamp} ns')
         self._previous_ns = stamp
-        self._publish(self.estimator.push(stamp, s_m, lateral, yaw, vertical))
+        if not self.stopped:
+            try:
+                self._publish(self.estimator.push(stamp, s_m, lateral, yaw, vertical))
+            except EstimatorError as error:  # a divergence: the estimate ends here
+                self.stopped = str(error)
+                self.get_logger().error(self.stopped)
         if stamp >= self._last_stamp_ns:
             self.finish()
 
@@ -117,9 +127,14 @@ class EstimatorNode(Node):
         """
         if self.done:
             return
-        self._publish(self.estimator.flush())
+        if not self.stopped:
+            self._publish(self.estimator.flush())
         status = estimator_status(
-            self.scenario.estimator.method, self.estimator.delay_m, self.published, self.gaps
+            self.scenario.estimator.method,
+            self.estimator.delay_m,
+            self.published,
+            self.gaps,
+            self.stopped,
         )
         stamp = self._previous_ns or 0
         self._diagnostics.publish(diagnostics_msg(stamp, [status], self.vehicle))

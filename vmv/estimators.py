@@ -26,6 +26,7 @@ from inverse.registry import (
     estimator_kind,
     estimator_names,
     run_batch,
+    scored_names,
     streaming_names,
 )
 from inverse.wiener import vehicle_response
@@ -41,6 +42,7 @@ __all__ = [
     'model_description',
     'model_error',
     'nis_health',
+    'scored_names',
     'streaming_estimator',
     'streaming_names',
 ]

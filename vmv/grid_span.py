@@ -95,7 +95,7 @@ def _joined(spans: list[GridSpan]) -> GridSpan:
         return spans[0]
     first = spans[0].published
     published = None
-    if first is not None:
+    if first is not None and all(span.published is not None for span in spans):
         parts = [span.published for span in spans]
         published = replace(
             first,

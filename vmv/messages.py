@@ -258,17 +258,28 @@ def stopped_samples(statuses: list[Status]) -> int | None:
     return None if status is None else int(status.values['samples'])
 
 
-def estimator_status(method: str, delay_m: float, published: int, gaps: int = 0) -> Status:
-    """Health of the estimator: method, delay, what it published and cannot observe."""
+def estimator_status(
+    method: str, delay_m: float, published: int, gaps: int = 0, stopped: str = ''
+) -> Status:
+    """Health of the estimator: method, delay, what it published and cannot observe; ERROR with
+    ``stopped`` (the reason and the distance) when its estimate ended early (a divergence)."""
+    values = {
+        'method': method,
+        'delay_m': f'{delay_m:.6g}',
+        'estimates_published': str(published),
+        'input_gaps': str(gaps),
+        'gauge': 'not observable',
+    }
+    if stopped:
+        return Status(
+            name='vmv/estimator/track/estimate',
+            level=StatusLevel.ERROR,
+            message=stopped,
+            values=values | {'stopped': stopped},
+        )
     return Status(
         name='vmv/estimator/track/estimate',
         level=StatusLevel.WARN if gaps else StatusLevel.OK,
         message=f'{method}: gauge not observable by this method (published as NaN)',
-        values={
-            'method': method,
-            'delay_m': f'{delay_m:.6g}',
-            'estimates_published': str(published),
-            'input_gaps': str(gaps),
-            'gauge': 'not observable',
-        },
+        values=values,
     )

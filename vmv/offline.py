@@ -34,6 +34,7 @@ from bags import (
     diagnostics_cdr,
     joints_cdr,
 )
+from inverse import EstimatorError
 from sim_core import RunParams, RunRecord
 from vmv.estimators import BatchEstimate, StreamingEstimator, streaming_estimator
 from vmv.grid_span import GridSpan
@@ -116,6 +117,7 @@ class _ChunkedRun:
         self.progress = _Progress(scenario.run, samples, stopped)
         self.estimator: StreamingEstimator | None = streaming_estimator(scenario) if live else None
         self.published = 0
+        self.stopped = ''  # why the live estimate ended early (a divergence), with the distance
         self.pending: list[tuple[RunRecord, _Estimates]] = []
         run = scenario.run
         self.counters = {
@@ -146,7 +148,8 @@ class _ChunkedRun:
                 while len(self.pending) > 1:
                     yield self._span(*self.pending.pop(0))
             if self.estimator is not None:
-                self._publish(self.estimator.flush())
+                if not self.stopped:
+                    self._publish(self.estimator.flush())
                 if self.recorder is not None and self.pending:
                     self.recorder.write(
                         DIAGNOSTICS.name,
@@ -157,6 +160,7 @@ class _ChunkedRun:
                                     self.scenario.estimator.method,
                                     self.estimator.delay_m,
                                     self.published,
+                                    stopped=self.stopped,
                                 )
                             ],
                         ),
@@ -187,12 +191,15 @@ class _ChunkedRun:
                         run_status(self.progress, k + 1),
                     ]
                     recorder.write(DIAGNOSTICS.name, diagnostics_cdr(stamp, statuses))
-            if estimator is not None:
-                self._publish(
-                    estimator.push(
+            if estimator is not None and not self.stopped:
+                try:
+                    estimates = estimator.push(
                         stamp, float(s_m[i]), float(lateral[i]), float(yaw[i]), float(vertical[i])
                     )
-                )
+                except EstimatorError as error:  # a divergence: the live estimate ends here
+                    self.stopped = str(error)
+                    continue
+                self._publish(estimates)
 
     def _publish(self, estimates: list[Any]) -> None:
         if not estimates:
@@ -226,7 +233,10 @@ class _ChunkedRun:
             yaw_rad=record.measured[:, 1],
             vertical_m=record.vertical_measured[:, 0],
             state_lateral_m=record.states[:, 0],
-            published=estimates.batch() if self.estimator is not None else None,
+            # a live estimate that ended early is not scored: the report recomputes the method
+            published=estimates.batch()
+            if self.estimator is not None and not self.stopped
+            else None,
         )
 
     def losses(self, spans: Iterator[GridSpan]) -> Callable[[], dict[str, LossReport]]:

@@ -48,8 +48,8 @@ from vmv.estimators import (
     BatchEstimate,
     alignment_response,
     batch_estimate,
-    estimator_names,
     nis_health,
+    scored_names,
 )
 from vmv.grid_span import GridSpan, Section
 from vmv.scenario import Scenario
@@ -325,7 +325,7 @@ def score_section(scenario: Scenario, window: GridSpan, section: Section) -> Sec
         end_m=float(s_m[-1] + spacing),
     )
     results: dict[str, BatchEstimate] = {}
-    for method in sorted(estimator_names(), key=lambda m: m != live):
+    for method in sorted(scored_names(live), key=lambda m: m != live):
         if method == live and window.published is not None:
             result, source = window.published, ESTIMATE.name
         else:
