@@ -8,7 +8,11 @@ extended Kalman filter (yaw bias and conicity estimated; the issue asks for <= 5
 ``wiener_1km_s`` the Wiener deconvolution of the same run; ``kalman_build_ms`` building the
 filter (its Φ, ∂Φ/∂γ and Q tables); ``unscented_rts_s_per_km`` the unscented filter and
 smoother on the nonlinear half car (inverse/unscented.py) per simulated kilometre, on 1 km of
-the shipped ``german_low_30_half_car_s1002`` case, one core (goal <= 10 s/km).
+the shipped ``german_low_30_half_car_s1002`` case, one core (goal <= 10 s/km);
+``unscented_push_us`` one push of its streaming fixed-lag form (``unscented``, the scenario's
+``estimator.unscented_lag_m``) on the same kilometre and ``unscented_real_time_factor`` the
+simulated time it covers per wall second (>= 1: the estimator node keeps up; 120 samples per
+simulated second at 30 m/s and 0.25 m).
 """
 
 import argparse
@@ -78,7 +82,7 @@ def main(argv: list[str] | None = None) -> int:
     figures['wiener_1km_s'] = min(
         timeit.repeat(lambda: deconvolve(wiener, y, psi), number=1, repeat=args.repeat)
     )
-    figures['unscented_rts_s_per_km'] = _unscented_s_per_km()
+    figures.update(_unscented_figures())
     print(f'Kalman filter build (Φ, ∂Φ/∂γ, Q tables): {figures["kalman_build_ms"]:.1f} ms')
     print(f'one EKF step, 8 states (goal <= 50 µs): {figures["kalman_step_us"]:.1f} µs')
     print(f'one KF step, 7 states, fixed conicity: {figures["kalman_step_fixed_us"]:.1f} µs')
@@ -90,15 +94,20 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f'unscented RTS smoother, half car (goal <= 10 s/km): {figures["unscented_rts_s_per_km"]:.2f} s/km'
     )
+    print(
+        f'unscented fixed-lag push: {figures["unscented_push_us"]:.0f} µs, '
+        f'{figures["unscented_real_time_factor"]:.1f}x real time (goal >= 1)'
+    )
     if args.json:
         print(json.dumps(figures))
     return 0
 
 
-def _unscented_s_per_km() -> float:
-    """Seconds per simulated km of the unscented smoother on the S1002 half car (best of 2)."""
+def _unscented_figures() -> dict[str, float]:
+    """The unscented smoother on 1 km of the S1002 half car (best of 2): batch seconds per
+    simulated km, one streaming push [µs] and the streaming form's real-time factor."""
     from inverse.unscented_estimator import unscented_params
-    from vmv.estimators import estimator_context
+    from vmv.estimators import estimator_context, streaming_estimator
     from vmv.scenario import load_scenario
     from vmv.shipped import resolve_case
 
@@ -109,7 +118,23 @@ def _unscented_s_per_km() -> float:
     params = unscented_params(estimator_context(scenario))
     unscented_smooth(params, y[:50], psi[:50])  # compile the kernels outside the timing
     seconds = min(timeit.repeat(lambda: unscented_smooth(params, y, psi), number=1, repeat=2))
-    return seconds / (scenario.run.distance_m / 1000.0)
+    samples = list(
+        zip(record.stamps_ns.tolist(), record.s_m.tolist(), y.tolist(), psi.tolist(), strict=True)
+    )
+
+    def stream() -> None:
+        estimator = streaming_estimator(scenario, 'unscented')
+        for stamp, s_m, lateral, yaw in samples:
+            estimator.push(stamp, s_m, lateral, yaw, 0.0)
+        estimator.flush()
+
+    streaming = min(timeit.repeat(stream, number=1, repeat=2))
+    simulated_s = len(samples) * scenario.run.period_ns * 1e-9
+    return {
+        'unscented_rts_s_per_km': seconds / (scenario.run.distance_m / 1000.0),
+        'unscented_push_us': streaming / len(samples) * 1e6,
+        'unscented_real_time_factor': simulated_s / streaming,
+    }
 
 
 if __name__ == '__main__':
