@@ -37,7 +37,8 @@ def report(tmp_path_factory: pytest.TempPathFactory) -> dict[str, object]:
 def test_every_estimator_is_in_the_report(report: dict[str, object]) -> None:
     estimators = report['estimators']
     assert isinstance(estimators, dict)
-    assert set(estimators) == set(estimator_names())
+    # all but unscented, the streaming form of unscented_rts, scored only where it runs live
+    assert set(estimators) == set(estimator_names()) - {'unscented'}
     assert estimators['kalman']['source'] == '/track/estimate'
 
 

@@ -52,7 +52,7 @@ def test_node_sections_override_the_wildcard(tmp_path: Path) -> None:
         ({'sensor.seed': 1.5}, 'sensor.seed must be of type int, got 1.5'),
         (
             {'estimator.method': 'magic'},
-            "estimator.method must be one of \\['raw', 'kinematic', 'kalman'\\], got 'magic'",
+            "estimator.method must be one of \\['raw', 'kinematic', 'kalman', 'unscented'\\], got 'magic'",
         ),
         ({'track_model': 'bumpy'}, "track_model must be one of \\['sinusoidal', 'random'\\]"),
         ({'scenario': '../escape'}, 'scenario must be a folder name'),

@@ -1,0 +1,73 @@
+"""An offline run with the streaming unscented smoother live: a divergence ends the published
+estimate with the reason and the distance, never NaN."""
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+import vmv.offline
+from bags import StatusLevel, read_run_bag
+from vmv.estimators import streaming_estimator
+from vmv.offline import run_offline
+from vmv.scenario import Scenario, load_scenario, scenario_from_flat
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+class _BrokenSensor:
+    """The scenario's real ``unscented`` estimator fed a lateral reading stuck at 50 mm from
+    ``broken_m`` on (a sensor failure the recording does not show)."""
+
+    def __init__(self, scenario: Scenario, broken_m: float) -> None:
+        self.inner, self.broken_m = streaming_estimator(scenario), broken_m
+
+    @property
+    def delay_m(self) -> float:
+        return self.inner.delay_m
+
+    def push(
+        self, stamp_ns: int, s_m: float, lateral_m: float, yaw_rad: float, vertical_m: float
+    ) -> list[Any]:
+        lateral = 0.05 if s_m >= self.broken_m else lateral_m
+        return self.inner.push(stamp_ns, s_m, lateral, yaw_rad, vertical_m)
+
+    def flush(self) -> list[Any]:
+        return self.inner.flush()
+
+
+def test_a_diverging_live_estimate_ends_with_reason_and_distance(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    base = load_scenario(ROOT / 'config/cases/true_christiansen_pipeline.yaml')
+    scenario = scenario_from_flat(
+        {
+            **base.flat(),
+            'scenario': 'unscented_broken',
+            'run.distance_m': 250.0,
+            'comparator.transient_s': 1.0,
+            'estimator.method': 'unscented',
+            'estimator.unscented_lag_m': 5.0,
+        }
+    )
+    monkeypatch.setattr(vmv.offline, 'streaming_estimator', lambda s: _BrokenSensor(s, 150.0))
+    folder, report = run_offline(scenario, tmp_path, plots=False)
+    bag = read_run_bag(folder / 'bag')
+    estimate = bag.joints['/track/estimate']
+    # estimates up to the failure less the lag, each finite, none after
+    last_s_m = estimate.stamps_ns[-1] * 1e-9 * scenario.run.speed_m_s
+    assert 140.0 < last_s_m < 150.0
+    assert np.all(np.isfinite(estimate.positions[:, [0, 3]]))
+    status = [
+        s for _, ss in bag.diagnostics for s in ss if s.name == 'vmv/estimator/track/estimate'
+    ]
+    assert status[-1].level == StatusLevel.ERROR
+    assert status[-1].message.startswith('unscented stopped at s = 15')
+    assert 'left the contact table' in status[-1].values['stopped']
+    # the report does not score the cut-short live estimate: it recomputes the method
+    entry = report['estimators']['unscented']
+    assert entry['source'] == 'recomputed from /vehicle/measurement'
+    # the estimates never published are counted as missing on their topic, not hidden
+    missing = scenario.run.samples - estimate.stamps_ns.size
+    assert report['topics']['/track/estimate']['dropped'] == missing == report['dropped']
