@@ -30,6 +30,7 @@ __all__ = [
     'RunProgress',
     'estimate_record',
     'estimator_status',
+    'estimator_stopped',
     'health_statuses',
     'run_status',
     'step_messages',
@@ -256,6 +257,12 @@ def stopped_samples(statuses: list[Status]) -> int | None:
     """Samples of a run that stopped early, from the simulator's final run status; else None."""
     status = stop_status(statuses)
     return None if status is None else int(status.values['samples'])
+
+
+def estimator_stopped(diagnostics: list[tuple[int, list[Status]]]) -> str:
+    """Why a recording's live estimate ended early (its estimator's last status; '' if not)."""
+    statuses = [s for _, ss in diagnostics for s in ss if s.name == 'vmv/estimator/track/estimate']
+    return statuses[-1].values.get('stopped', '') if statuses else ''
 
 
 def estimator_status(

@@ -25,7 +25,7 @@ from inverse.trust import TrustRule
 from vmv.errors import PipelineError, VehicleStoppedError
 from vmv.estimators import BatchEstimate, estimator_context, model_description
 from vmv.grid_span import GridSpan, SpanBuffer, section_windows
-from vmv.messages import stop_status
+from vmv.messages import estimator_stopped, stop_status
 from vmv.pooling import pooled_estimators
 from vmv.scenario import Scenario
 from vmv.scoring import SectionScore, score_section
@@ -115,8 +115,9 @@ def vehicle_speeds(scenario: Scenario) -> dict[str, float]:
 
 
 def _published(bag: RunBag, grid_ns: NDArray[np.int64]) -> BatchEstimate | None:
-    """The live estimator's track/estimate on the grid; None for a run recorded without one."""
-    if ESTIMATE.name not in bag.stamps_ns:
+    """The live estimator's track/estimate on the grid; None for a run recorded without one or
+    whose live estimate ended early (a divergence: the method is recomputed)."""
+    if ESTIMATE.name not in bag.stamps_ns or estimator_stopped(bag.diagnostics):
         return None
     names = bag.joints[ESTIMATE.name].names if ESTIMATE.name in bag.joints else ()
     return BatchEstimate(

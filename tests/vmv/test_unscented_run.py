@@ -1,6 +1,7 @@
 """An offline run with the streaming unscented smoother live: a divergence ends the published
 estimate with the reason and the distance, never NaN."""
 
+import json
 from pathlib import Path
 from typing import Any
 
@@ -9,6 +10,7 @@ import pytest
 
 import vmv.offline
 from bags import StatusLevel, read_run_bag
+from vmv.cli import main
 from vmv.estimators import streaming_estimator
 from vmv.offline import run_offline
 from vmv.scenario import Scenario, load_scenario, scenario_from_flat
@@ -71,3 +73,7 @@ def test_a_diverging_live_estimate_ends_with_reason_and_distance(
     # the estimates never published are counted as missing on their topic, not hidden
     missing = scenario.run.samples - estimate.stamps_ns.size
     assert report['topics']['/track/estimate']['dropped'] == missing == report['dropped']
+    # so does a report of the bag (the comparator's, vmv compare's): the status says it ended
+    assert main(['compare', str(folder / 'bag'), '-o', str(tmp_path / 'again')]) == 0
+    again = json.loads((tmp_path / 'again' / 'report.json').read_text())
+    assert again['estimators']['unscented']['source'] == 'recomputed from /vehicle/measurement'
