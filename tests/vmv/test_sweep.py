@@ -7,7 +7,7 @@ from typing import Any
 import pytest
 
 from vmv import ScenarioError
-from vmv.estimators import estimator_names
+from vmv.estimators import scored_names
 from vmv.failure_maps import study_markdown, write_maps
 from vmv.paper_cases import paper_table
 from vmv.study import load_study
@@ -48,7 +48,7 @@ def test_ci_study_runs_records_failures_writes_maps_and_resumes(tmp_path: Path) 
     assert sorted(p.name for p in maps) == sorted(
         [
             f'{method}_kind-{kind}.png'
-            for method in estimator_names()
+            for method in scored_names(study.tasks[0].flat['estimator.method'])
             for kind in ('centreline', 'gauge')
         ]
         + ['motion_kind-centreline.png', 'motion_kind-gauge.png']
