@@ -16,18 +16,20 @@ smoother of the data received so far with ``unscented_rts``'s own gains: with a 
 the record the two agree to rounding (``tests/inverse/test_unscented_lag.py``), and with a lag
 of a few decay lengths of the posterior it matches ``unscented_rts`` over the whole record.
 
-Why this form (measured on one core, n = 31 states, L = 80 samples = the 20 m default at
+Why this form (measured on one core, n = 30 states, L = 80 samples = the 20 m default at
 0.25 m): one push costs 554 µs on the S1002 half car (``bench/estimators.py``:
 ``unscented_push_us``, 15× real time at 120 samples per second), almost all of it the filter's
-61 sigma points through the reduced half car; the lag's share is 48 µs (the gain solve with
-P⁻ that the batch smoother does too, 34 µs, and the O(n² L) products). The alternative, filter
-forward and every k samples an RTS pass over the last L + k samples, costs (L + k)/k backward
-steps of 10.5 µs each (P^s = D + G P^s Gᵀ is O(n³)) per sample, as much at k ≈ L/3 and more
-below, keeps L + k gains and D matrices (2 n² doubles each), and its delay varies between L
-and L + k samples: the augmented lag is no dearer, keeps one delay and no history. Accuracy
-against the batch smoother (``vmv run --offline`` with ``estimator.method: unscented``): at
-20 m the D1 NRMSE, 3–8 m band and ±2σ coverage equal ``unscented_rts``'s to the third digit
-on both half-car cases (README); on 600 m of the S1002 case the RMS difference to the batch
+61 sigma points through the reduced half car. Of the lag's 48 µs, 34 µs are the RTS gain's solve
+with P⁻, which any smoother needs once per sample; the rest, the O(n² L) products, is 14 µs.
+The alternative, filter forward and every k samples an RTS pass over the last L + k samples
+(so that each sample gets at least L of lag), costs (L + k)/k backward steps of 10.5 µs each
+per sample (P^s = D + G P^s Gᵀ is O(n³)): 21 µs at k = L, below the lag's 14 µs only for
+k > 3L, where its estimates come L to more than 4L samples late; it also keeps L + k gains and D matrices
+(2 n² doubles each). The augmented lag costs about as little, keeps one delay and no history.
+
+Accuracy against the batch smoother (``vmv run --offline`` with ``estimator.method:
+unscented``): at 20 m the D1 NRMSE, 3–8 m band and ±2σ coverage equal ``unscented_rts``'s to
+the third digit on both half-car cases (README); on 600 m of the S1002 case the RMS difference to the batch
 estimate is 10 % of the alignment's RMS for the filter alone (L = 0), 1.8 % at 5 m, 0.5 % at
 10 m, 0.2 % at 20 m and 0.08 % at 40 m.
 
