@@ -77,3 +77,23 @@ def test_a_diverging_live_estimate_ends_with_reason_and_distance(
     assert main(['compare', str(folder / 'bag'), '-o', str(tmp_path / 'again')]) == 0
     again = json.loads((tmp_path / 'again' / 'report.json').read_text())
     assert again['estimators']['unscented']['source'] == 'recomputed from /vehicle/measurement'
+
+
+def test_a_vehicle_it_cannot_represent_is_refused_before_anything_starts(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The demo's linear wheelset with ``unscented`` live: `vmv scenario --check` and `vmv run`
+    (DDS, before any node starts) refuse it in one line."""
+    demo = (ROOT / 'config/demo.yaml').read_text()
+    path = tmp_path / 'linear.yaml'
+    path.write_text(demo.replace('method: kinematic', 'method: unscented'))
+    assert 'method: unscented' in path.read_text()
+    for command in (['scenario', '--check', str(path)], ['run', str(path), '-o', str(tmp_path)]):
+        assert main(command) == 2
+        error = capsys.readouterr().err.strip()
+        assert error.endswith(
+            'unscented models the half car on its contact table (vehicle_model '
+            'half_car or full_car); this vehicle is not one'
+        ), error
+        assert '\n' not in error
+    assert not (tmp_path / 'demo').exists()

@@ -73,8 +73,10 @@ def _run(scenario_file: Path, offline: bool, output_dir: Path | None, as_json: b
 
         folder, report = run_offline(scenario, output_dir or Path(scenario.comparator.output_dir))
     else:
+        from vmv.estimators import streaming_estimator
         from vmv.pipeline import run_dds
 
+        streaming_estimator(scenario)  # what the node would refuse, before any node starts
         folder, report = run_dds(scenario_file, scenario, output_dir)
     print_run(folder, report, as_json)
     return 0

@@ -4,6 +4,7 @@ shipped scenarios, cases and studies."""
 import argparse
 import json
 
+from vmv.estimators import streaming_estimator
 from vmv.scenario import SCHEMA, Scenario, load_scenario, scenario_to_yaml
 from vmv.shipped import case_argument, config_dir, shipped_cases
 
@@ -18,6 +19,7 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
             )
     elif args.check:
         scenario = load_scenario(args.check)
+        streaming_estimator(scenario)  # the live estimator refuses what it cannot represent
         if args.json:
             print(json.dumps({'file': str(args.check), 'scenario': scenario.name, 'valid': True}))
         else:
