@@ -2,7 +2,8 @@
 
 Subscribes (serialised, no decoding on the hot path) to /clock, vehicle/*, track/* and
 /diagnostics; counts dropped, duplicated and out-of-order samples per topic against the known
-sample grid; when every sample has arrived (or nothing arrived for ``comparator.idle_timeout_s``,
+sample grid (a live estimate that ended early, by its estimator's ERROR status, is not waited
+for); when every sample has arrived (or nothing arrived for ``comparator.idle_timeout_s``,
 or on SIGINT/SIGTERM) closes the bag and writes report.json, report.md and the plots into
 ``<comparator.output_dir>/<scenario>/`` (``<output_dir>/car2/<scenario>/`` under
 ``__ns:=/car2``), and publishes the verdicts on /diagnostics.
@@ -54,7 +55,7 @@ from ros_nodes.convert import (
 )
 from ros_nodes.pacing import init_node, spin_until
 from vmv.errors import PipelineError
-from vmv.messages import RECORDER_STATUS, stopped_samples
+from vmv.messages import RECORDER_STATUS, estimator_stopped, stopped_samples
 from vmv.report import loss_summary, run_samples, stop_of, write_report
 from vmv.run_folder import bag_path, claim_run_folder
 from vmv.scenario import scenario_to_yaml
@@ -139,6 +140,7 @@ class ComparatorNode(Node):
         }
         self.run_samples = s.run.samples
         self.estimator_reported = s.pipeline.estimators == 0
+        self.estimate_ended = False
         self._clock_ns = -1  # the latest /clock (this vehicle's or another's)
         self._last_stamp_ns = {t.name: -1 for t in COUNTED_TOPICS}
         self.last_message_s = time.monotonic()
@@ -172,6 +174,8 @@ class ComparatorNode(Node):
                 self._clock_ns = max(self._clock_ns, stamp)
             elif statuses:
                 self._end_if_stopped(statuses)
+                # a live estimate that ended early (a divergence) is not waited for
+                self.estimate_ended |= bool(estimator_stopped([(stamp, statuses)]))
                 self.estimator_reported |= any(
                     s.name.startswith(_ESTIMATOR_STATUS) for s in statuses
                 )
@@ -231,7 +235,11 @@ class ComparatorNode(Node):
         last_ns = (self.run_samples - 1) * self.scenario.run.period_ns
         if (
             self.complete_s is None
-            and all(c.complete for c in self.counters.values())
+            and all(
+                c.complete
+                for name, c in self.counters.items()
+                if not (name == ESTIMATE.name and self.estimate_ended)
+            )
             and self._clock_ns >= last_ns
         ):
             self.complete_s = time.monotonic()

@@ -112,6 +112,7 @@ class EstimatorNode(Node):
             except EstimatorError as error:  # a divergence: the estimate ends here
                 self.stopped = str(error)
                 self.get_logger().error(self.stopped)
+                self._diagnostics.publish(diagnostics_msg(stamp, [self._status()], self.vehicle))
         if stamp >= self._last_stamp_ns:
             self.finish()
 
@@ -119,6 +120,15 @@ class EstimatorNode(Node):
         for estimate in estimates:
             self._estimates.publish(joints_cdr(estimate_record(estimate)))
         self.published += len(estimates)
+
+    def _status(self) -> Any:
+        return estimator_status(
+            self.scenario.estimator.method,
+            self.estimator.delay_m,
+            self.published,
+            self.gaps,
+            self.stopped,
+        )
 
     def finish(self, wait_s: float | None = None) -> None:
         """Flush the filter, publish the last estimates and the estimator's status.
@@ -129,15 +139,8 @@ class EstimatorNode(Node):
             return
         if not self.stopped:
             self._publish(self.estimator.flush())
-        status = estimator_status(
-            self.scenario.estimator.method,
-            self.estimator.delay_m,
-            self.published,
-            self.gaps,
-            self.stopped,
-        )
         stamp = self._previous_ns or 0
-        self._diagnostics.publish(diagnostics_msg(stamp, [status], self.vehicle))
+        self._diagnostics.publish(diagnostics_msg(stamp, [self._status()], self.vehicle))
         wait_s = self.scenario.pipeline.subscriber_timeout_s if wait_s is None else wait_s
         deadline = time.monotonic() + wait_s
         while (

@@ -58,3 +58,41 @@ def test_the_unscented_node_publishes_every_estimate_with_its_std(
     statuses = [s for _, ss in bag.diagnostics for s in ss if s.name.startswith('vmv/estimator')]
     assert statuses[-1].values['estimates_published'] == str(n)
     assert 'stopped' not in statuses[-1].values
+
+
+def test_a_diverging_node_ends_its_estimate_with_reason_and_distance(
+    tmp_path: Path, ros_domain: int
+) -> None:
+    """German-low track at 0.3 of its amplitude on S1002 (track seed 1, where the filter's
+    posterior leaves the contact table at 51.2 m, as unscented_rts's does): the node publishes
+    the estimates before the divergence, all finite, then its ERROR status with the reason and
+    the distance; the comparator does not wait for the rest, and the report gives the method as
+    unavailable with the same reason."""
+    case = Path(__file__).resolve().parents[2] / 'config/cases/german_low_30_half_car.yaml'
+    path = tmp_path / 'diverging.yaml'
+    path.write_text(
+        case.read_text()
+        .replace('scenario: german_low_30_half_car', 'scenario: diverging')
+        .replace('half_car_contact_table: ../../data/dtu-rsgeo/RSGEO_1o40.dat', '')
+        .replace('distance_m: 2000.0', 'distance_m: 150.0')
+        .replace('seed: 7', 'seed: 1\n      alignment_scale: 0.3')
+        .replace('method: kalman', 'method: unscented')
+        .replace('    pipeline:', '    comparator:\n      idle_timeout_s: 600.0\n    pipeline:')
+    )
+    scenario = load_scenario(path)
+    assert (scenario.random_track.seed, scenario.random_track.alignment_scale) == (1, 0.3)
+    assert scenario.half_car_contact_table == ''
+    assert scenario.comparator.idle_timeout_s == 600.0  # the run must end long before
+    folder, report = run_dds(path, scenario, tmp_path / 'runs', timeout_s=240.0)
+    reason = 'unscented stopped at s = 51.2 m: a wheelset left the contact table'
+    assert report['estimators']['unscented']['unavailable'].startswith(reason)
+    assert report['samples'] == scenario.run.samples
+    bag = read_run_bag(folder / 'bag')
+    estimate = bag.joints['/track/estimate']
+    assert np.all(np.isfinite(estimate.positions[:, [0, 2, 3]]))
+    published = estimate.stamps_ns.size
+    assert published == round((51.2 - 20.0) / scenario.estimator_params().spacing_m)
+    statuses = [s for _, ss in bag.diagnostics for s in ss if s.name.startswith('vmv/estimator')]
+    assert statuses[-1].message.startswith(reason)
+    assert statuses[-1].values['estimates_published'] == str(published)
+    assert report['topics']['/track/estimate']['dropped'] == scenario.run.samples - published
