@@ -17,21 +17,23 @@ the record the two agree to rounding (``tests/inverse/test_unscented_lag.py``), 
 of a few decay lengths of the posterior it matches ``unscented_rts`` over the whole record.
 
 Why this form (measured on one core, n = 30 states, L = 80 samples = the 20 m default at
-0.25 m): one push costs 554 µs on the S1002 half car (``bench/estimators.py``:
-``unscented_push_us``, 15× real time at 120 samples per second), almost all of it the filter's
-61 sigma points through the reduced half car. Of the lag's 48 µs, 34 µs are the RTS gain's solve
-with P⁻, which any smoother needs once per sample; the rest, the O(n² L) products, is 14 µs.
-The alternative, filter forward and every k samples an RTS pass over the last L + k samples
-(so that each sample gets at least L of lag), costs (L + k)/k backward steps of 10.5 µs each
-per sample (P^s = D + G P^s Gᵀ is O(n³)): 21 µs at k = L, below the lag's 14 µs only for
-k > 3L, where its estimates come L to more than 4L samples late; it also keeps L + k gains and D matrices
-(2 n² doubles each). The augmented lag costs about as little, keeps one delay and no history.
+0.25 m): one push costs 554 µs on the S1002 half car (``bench/estimators.py``: ``unscented_push_us``,
+15× real time at 120 samples per second), almost all of it the filter's 61 sigma points through
+the reduced half car. Of the lag's 48 µs, 32 µs are the RTS gain's solve with P⁻, which any
+smoother needs once per sample; the O(n² L) products are the other 17 µs (timeit on random
+matrices of these sizes, load 4). The alternative, filter forward and every k samples an RTS
+pass over the last L + k samples (so that each sample gets at least L of lag), costs (L + k)/k
+backward steps of 8.9 µs each per sample (P^s = D + G P^s Gᵀ is O(n³)): 18 µs at k = L, less
+than the lag only for k > 1.1 L, where its estimates come L to more than 2L samples late; it
+also keeps L + k gains and D matrices (2 n² doubles each). Both cost a few per cent of the
+filter; the augmented lag is chosen for its one constant delay (the node's ``delay_m``), no
+stored history and estimates that are ``unscented_rts``'s arithmetic.
 
 Accuracy against the batch smoother (``vmv run --offline`` with ``estimator.method:
-unscented``): at 20 m the D1 NRMSE, 3–8 m band and ±2σ coverage equal ``unscented_rts``'s to
-the third digit on both half-car cases (README); on 600 m of the S1002 case the RMS difference to the batch
-estimate is 10 % of the alignment's RMS for the filter alone (L = 0), 1.8 % at 5 m, 0.5 % at
-10 m, 0.2 % at 20 m and 0.08 % at 40 m.
+unscented``): at 20 m the D1 NRMSE, 3–8 m band and ±2σ coverage equal ``unscented_rts``'s to the
+third digit on both half-car cases (README); on 600 m of the S1002 case the RMS difference to
+the batch estimate is 10 % of the alignment's RMS for the filter alone (L = 0), 1.8 % at 5 m,
+0.5 % at 10 m, 0.2 % at 20 m and 0.08 % at 40 m.
 
 A gap of m spacings is bridged by m predictions without a measurement (their gains composed;
 the lag counts received samples). Bad input: what :func:`inverse.unscented_estimator.
