@@ -166,13 +166,20 @@ def repair_bag(bag: Path) -> RepairReport:
                     scan.problems.append(f'channel {record.topic} has no schema; skipped')
                     channels[record.id] = None
                     continue
+                if record.message_encoding != 'cdr':  # rosbag2's only one: a damaged record
+                    scan.problems.append(
+                        f'channel {record.topic} has message encoding '
+                        f'{record.message_encoding!r}, not cdr; skipped'
+                    )
+                    channels[record.id] = None
+                    continue
                 text = _schema_text(schema, mcap)
                 channels[record.id] = writer.add_connection(
                     record.topic,
                     schema.name,
                     msgdef=text,
                     rihs01=_type_hash(schema, record, hashes, text),
-                    serialization_format=record.message_encoding,
+                    serialization_format='cdr',
                     offered_qos_profiles=_qos(record, qos),
                 )
                 recovered.setdefault(record.topic, 0)

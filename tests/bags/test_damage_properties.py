@@ -129,3 +129,24 @@ def test_info_of_a_bag_with_a_flipped_length_byte_is_one_line(
     (copy / 'run.mcap').write_bytes(bytes(damaged))
     shutil.copy(bag / 'metadata.yaml', copy / 'metadata.yaml')
     _check_answer(*_vmv('bag', 'info', str(copy)))
+
+
+def test_repair_skips_a_channel_whose_encoding_was_damaged(
+    original: tuple[Path, list[Message], list[range]], tmp_path: Path
+) -> None:
+    """Found by the property test above: one flipped bit turns a channel's message encoding
+    'cdr' into 'bdr', which rosbags cannot read; the repaired bag leaves that channel out."""
+    bag, messages, chunks = original
+    content = bytearray((bag / 'run.mcap').read_bytes())
+    offset = content.find(b'cdr', chunks[0].start, chunks[0].stop)
+    assert offset > 0
+    content[offset] ^= 0x01  # 'c' -> 'b'
+    copy = tmp_path / 'bag'
+    copy.mkdir()
+    (copy / 'run.mcap').write_bytes(bytes(content))
+    _check_answer(*_vmv('bag', 'info', str(copy)))
+    code, stderr = _vmv('bag', 'repair', str(copy))
+    assert (code, stderr) == (0, '')
+    kept = list(raw_messages(copy))
+    assert kept
+    assert set(kept) < set(messages)  # the damaged channel's messages are left out
