@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 from sim_core.errors import ParameterError
 from sim_core.linear_wheelset import LinearWheelset
 from sim_core.lti import FirstOrderHold
-from sim_core.sensor import AxleSensor
+from sim_core.sensor import EXTRA_SENSORS, AxleSensor
 from sim_core.sensor_stream import SensorStream
 from sim_core.track import RailGeometry, TrackModel
 from sim_core.validate import finite, positive
@@ -119,7 +119,10 @@ class RunRecord:
     measured arrays include sensor noise, bias and drift. ``measured_s_m`` and
     ``measured_speed_m_s`` (n,) are the odometry's distance and speed; None (a record built
     without them) means perfect odometry, see :attr:`odometry_s_m` and :attr:`odometry_speed_m_s`.
-    ``stopped`` says why and where the vehicle stopped before the end of the run (a flange
+    ``extra_states`` and ``extra_measured`` (n, 2), only when the sensor has an extra sensor
+    enabled (else None): the true and measured values of :data:`~sim_core.sensor.EXTRA_SENSORS`
+    (bogie-frame yaw rate [rad/s], wheelset lateral acceleration [m/s²]), NaN in the measured
+    column of a sensor not enabled. ``stopped`` says why and where the vehicle stopped before the end of the run (a flange
     climb, a wheel lift, a derailment; '' when it ran to the end): the arrays then hold the
     :attr:`samples` before the event, fewer than ``params.samples``.
     """
@@ -135,6 +138,8 @@ class RunRecord:
     health: VehicleHealth = field(repr=False)
     measured_s_m: NDArray[np.float64] | None = field(default=None, repr=False)
     measured_speed_m_s: NDArray[np.float64] | None = field(default=None, repr=False)
+    extra_states: NDArray[np.float64] | None = field(default=None, repr=False)
+    extra_measured: NDArray[np.float64] | None = field(default=None, repr=False)
     stopped: str = ''
 
     @property
@@ -173,7 +178,18 @@ class RunRecord:
             ),
             measured_s_m=part(self.measured_s_m),
             measured_speed_m_s=part(self.measured_speed_m_s),
+            extra_states=part(self.extra_states),
+            extra_measured=part(self.extra_measured),
         )
+
+    @property
+    def extra_sensors(self) -> tuple[str, ...]:
+        """The extra sensors measured in this record (the columns of ``extra_measured`` that
+        are not NaN), in the order of :data:`~sim_core.sensor.EXTRA_SENSORS`."""
+        if self.extra_measured is None:
+            return ()
+        measured = np.isfinite(self.extra_measured).any(axis=0)
+        return tuple(name for name, used in zip(EXTRA_SENSORS, measured, strict=True) if used)
 
     @property
     def odometry_s_m(self) -> NDArray[np.float64]:
@@ -212,8 +228,10 @@ def _record(
     measured: tuple[NDArray[np.float64], NDArray[np.float64]],
     odometry: tuple[NDArray[np.float64], NDArray[np.float64]],
     critical_speed_m_s: float,
+    extra: tuple[NDArray[np.float64], NDArray[np.float64]] | None,
 ) -> RunRecord:
-    """The record of samples ``stamps_ns`` with the vehicle's health computed from its states."""
+    """The record of samples ``stamps_ns`` with the vehicle's health computed from its states;
+    ``extra``: the true and measured extra sensors, None when none is enabled."""
     fx, fy = vehicle.creep_forces_n(run.speed_m_s, states, rails.alignment_m)
     relative_m = states[:, 0] - rails.alignment_m
     # The flange closes on the side the wheelset moves to; gauge widening opens both gaps.
@@ -238,6 +256,8 @@ def _record(
         health=health,
         measured_s_m=odometry[0],
         measured_speed_m_s=odometry[1],
+        extra_states=None if extra is None else extra[0],
+        extra_measured=None if extra is None else extra[1],
     )
 
 
@@ -259,7 +279,8 @@ def simulate_run_chunks(
         raise ParameterError(f'chunk_samples must be >= 2, got {chunk_samples!r}')
     n = run.samples
     step_s = run.period_ns * 1e-9
-    lateral = FirstOrderHold.of(*vehicle.state_matrices(run.speed_m_s), step_s)
+    A, B = vehicle.state_matrices(run.speed_m_s)
+    lateral = FirstOrderHold.of(A, B, step_s)
     substeps = vertical.substeps(step_s)
     heave = FirstOrderHold.of(*vertical.state_matrices(), step_s / substeps)
     stream = SensorStream(sensor, n, step_s)
@@ -282,6 +303,13 @@ def simulate_run_chunks(
             states = lateral.simulate(np.concatenate([[u], rails.alignment_m]), x)[1:]
             heaves = heave.simulate(level, z)[::substeps][1:]
         last = (states[-1], float(rails.alignment_m[-1]), heaves[-1])
+        extra = None
+        if sensor.extra_sensors:
+            # the wheelset has no frame; its acceleration ÿ = (A x + B a)₂ at the sample
+            truth = np.column_stack(
+                [np.full(states.shape[0], np.nan), states @ A[2] + B[2] * rails.alignment_m]
+            )
+            extra = (truth, stream.measure_extra(truth))
         yield _record(
             run,
             vehicle,
@@ -294,4 +322,5 @@ def simulate_run_chunks(
             stream.measure(states, heaves),
             stream.odometry(s_m, run.speed_m_s),
             critical,
+            extra,
         )

@@ -36,8 +36,15 @@ reading (``odometry_noise_std_m``: encoder quantisation). s̃ must stay strictly
 δε is clipped at ±6 std (the scale factor 1 + ε + δε stays >= 0.89), and the reading noise must
 not exceed 1/100 of the sample spacing (:meth:`AxleSensor.odometry` refuses it otherwise).
 
+Extra sensors (opt-in, as in-service systems carry them): a gyro on the bogie frame of the
+instrumented axle (``frame_yaw_rate``: the frame's yaw rate ψ̇_f [rad/s]) and an accelerometer on
+its axle box (``axlebox_lateral_acceleration``: the wheelset's lateral acceleration ÿ [m/s²]),
+each true value plus white noise of its own standard deviation. Their noise is the stream
+``[seed, 3]``, so enabling them leaves every other error unchanged.
+
 Each error term has its own random stream derived from ``seed`` (white noise: ``seed``; drift:
-``[seed, 1]``; odometry: ``[seed, 2]``), so adding drift leaves the white noise unchanged.
+``[seed, 1]``; odometry: ``[seed, 2]``; extra sensors: ``[seed, 3]``), so adding drift leaves the
+white noise unchanged.
 """
 
 import math
@@ -50,7 +57,7 @@ from scipy.signal import lfilter
 from sim_core.errors import ParameterError, SimulationError
 from sim_core.validate import finite, non_negative, positive
 
-__all__ = ['AxleSensor', 'gauss_markov', 'random_walk']
+__all__ = ['EXTRA_SENSORS', 'AxleSensor', 'gauss_markov', 'random_walk']
 
 #: Largest accepted |odometry_scale_error| and odometry_scale_drift_std (see the module docstring).
 MAX_SCALE_ERROR = 0.05
@@ -59,6 +66,9 @@ MAX_SCALE_DRIFT_STD = 0.01
 _CLIP_STD = 6.0
 #: The odometry reading noise may be at most this fraction of the sample spacing.
 _NOISE_PER_SPACING = 0.01
+#: The extra sensors, in the order of a record's extra columns: the bogie frame's yaw rate
+#: [rad/s] and the measuring wheelset's lateral acceleration [m/s²].
+EXTRA_SENSORS = ('frame_yaw_rate', 'axlebox_lateral_acceleration')
 
 
 def random_walk(
@@ -115,6 +125,10 @@ class AxleSensor:
     odometry_scale_drift_std: float = 0.0
     odometry_scale_drift_length_m: float = 200.0
     odometry_noise_std_m: float = 0.0
+    frame_yaw_rate: bool = False
+    frame_yaw_rate_noise_std_rad_s: float = 0.0
+    axlebox_lateral_acceleration: bool = False
+    axlebox_lateral_acceleration_noise_std_m_s2: float = 0.0
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -130,6 +144,8 @@ class AxleSensor:
             'yaw_drift_std_rad',
             'odometry_scale_drift_std',
             'odometry_noise_std_m',
+            'frame_yaw_rate_noise_std_rad_s',
+            'axlebox_lateral_acceleration_noise_std_m_s2',
         ):
             non_negative(name, getattr(self, name))
         finite('lateral_bias_m', self.lateral_bias_m)
@@ -162,6 +178,30 @@ class AxleSensor:
                 self.yaw_drift_std_rad,
             )
         )
+
+    @property
+    def extra_sensors(self) -> tuple[str, ...]:
+        """The extra sensors enabled, in the order of :data:`EXTRA_SENSORS`."""
+        return tuple(name for name in EXTRA_SENSORS if getattr(self, name))
+
+    @property
+    def extra_noise_std(self) -> NDArray[np.float64]:
+        """White-noise standard deviations of the extra sensors [rad/s, m/s²], shape (2,)."""
+        return np.array(
+            [self.frame_yaw_rate_noise_std_rad_s, self.axlebox_lateral_acceleration_noise_std_m_s2]
+        )
+
+    def measure_extra(
+        self, extra_states: NDArray[np.float64], rng: np.random.Generator | None = None
+    ) -> NDArray[np.float64]:
+        """Measured extra sensors (n, 2) from their true values (n, 2) (columns of
+        :data:`EXTRA_SENSORS`): white noise added, NaN in the column of a sensor not enabled.
+        ``rng`` continues the stream ``[seed, 3]`` (a chunked run); None starts it."""
+        generator = np.random.default_rng([self.seed, 3]) if rng is None else rng
+        values = np.asarray(extra_states, dtype=np.float64)
+        measured = values + generator.standard_normal(values.shape) * self.extra_noise_std
+        enabled = np.array([bool(getattr(self, name)) for name in EXTRA_SENSORS])
+        return np.asarray(np.where(enabled, measured, np.nan), dtype=np.float64)
 
     @property
     def noise_std(self) -> NDArray[np.float64]:

@@ -46,6 +46,7 @@ class SensorStream:
         # drift: rows of one (4, n) draw; odometry: rows of one (2, n) draw
         self._drift = [_generator([seed, 1], j * samples) for j in range(4)]
         self._odometry = [_generator([seed, 2], j * samples) for j in range(2)]
+        self._extra = _generator([seed, 3], 0)  # one (n, 2) draw, row by row
         self._walk = [0.0, 0.0]
         self._markov: list[float | None] = [None, None]
         self._measured = 0
@@ -69,6 +70,10 @@ class SensorStream:
             lateral[:, :2] += self._drift_chunk(states.shape[0])
         self._measured += states.shape[0]
         return np.asarray(lateral, dtype=np.float64), np.asarray(vertical, dtype=np.float64)
+
+    def measure_extra(self, extra_states: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Measured extra sensors (c, 2) of the next chunk (:meth:`AxleSensor.measure_extra`)."""
+        return self.sensor.measure_extra(extra_states, self._extra)
 
     def _drift_chunk(self, count: int) -> NDArray[np.float64]:
         s, h = self.sensor, self.step_s

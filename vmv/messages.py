@@ -8,6 +8,7 @@ import math
 from typing import Any, Protocol
 
 import numpy as np
+from numpy.typing import NDArray
 
 from bags import (
     Joints,
@@ -19,9 +20,11 @@ from bags import (
     odometry_cdr_many,
 )
 from sim_core import RunParams, RunRecord
+from sim_core.sensor import EXTRA_SENSORS
 
 __all__ = [
     'ESTIMATE_JOINTS',
+    'EXTRA_JOINTS',
     'RECORDER_STATUS',
     'RUN_STATUS',
     'STEP_TOPICS',
@@ -40,6 +43,12 @@ __all__ = [
 
 #: Joint names of the single instrumented wheelset (i = 1, the leading one).
 WHEELSET_JOINTS = ('wheelset_1/lateral', 'wheelset_1/yaw', 'wheelset_1/vertical')
+#: Joint names of the extra sensors (sim_core.sensor.EXTRA_SENSORS), published after
+#: WHEELSET_JOINTS only when enabled: value in ``position`` (bogie_1/yaw_rate [rad/s], the frame of
+#: the instrumented axle's bogie; wheelset_1/lateral_acceleration [m/s²]), ``velocity`` NaN.
+EXTRA_JOINTS = dict(
+    zip(EXTRA_SENSORS, ('bogie_1/yaw_rate', 'wheelset_1/lateral_acceleration'), strict=True)
+)
 TRACK_JOINTS = ('alignment', 'gauge', 'left', 'right', 'level')
 ESTIMATE_JOINTS = ('alignment', 'gauge', 'level')
 #: Topics of one simulation step, in publishing order (/clock first).
@@ -52,17 +61,32 @@ STEP_TOPICS = (
 )
 
 
+def _extra_columns(
+    record: RunRecord,
+) -> tuple[tuple[str, ...], NDArray[np.float64], NDArray[np.float64]]:
+    """Joint names of the record's extra sensors, their measured and true values (n, k)."""
+    sensors = record.extra_sensors
+    columns = [EXTRA_SENSORS.index(n) for n in sensors]
+    empty = np.empty((record.samples, 0))
+    measured = empty if record.extra_measured is None else record.extra_measured[:, columns]
+    true = empty if record.extra_states is None else record.extra_states[:, columns]
+    return tuple(EXTRA_JOINTS[n] for n in sensors), measured, true
+
+
 def step_records(record: RunRecord, k: int) -> tuple[Joints, Odometry, Joints, Joints]:
     """Measurement, odometry, state and track truth of sample ``k`` (all with stamp t_k)."""
     stamp = int(record.stamps_ns[k])
     measured, state = record.measured[k], record.states[k]
     vertical, vertical_state = record.vertical_measured[k], record.vertical_states[k]
     rails = record.rails
+    extra_names, extra_measured, extra_states = _extra_columns(record)
+    extra, extra_true = extra_measured[k].tolist(), extra_states[k].tolist()
+    unknown = (math.nan,) * len(extra_names)
     measurement = Joints(
         stamp_ns=stamp,
-        names=WHEELSET_JOINTS,
-        positions=(float(measured[0]), float(measured[1]), float(vertical[0])),
-        velocities=(float(measured[2]), float(measured[3]), float(vertical[1])),
+        names=WHEELSET_JOINTS + extra_names,
+        positions=(float(measured[0]), float(measured[1]), float(vertical[0]), *extra),
+        velocities=(float(measured[2]), float(measured[3]), float(vertical[1]), *unknown),
     )
     # what the odometry measures (scale error, drift, noise); truth stays on the true s
     speed = record.measured_speed_m_s
@@ -73,9 +97,9 @@ def step_records(record: RunRecord, k: int) -> tuple[Joints, Odometry, Joints, J
     )
     vehicle_state = Joints(
         stamp_ns=stamp,
-        names=WHEELSET_JOINTS,
-        positions=(float(state[0]), float(state[1]), float(vertical_state[0])),
-        velocities=(float(state[2]), float(state[3]), float(vertical_state[1])),
+        names=WHEELSET_JOINTS + extra_names,
+        positions=(float(state[0]), float(state[1]), float(vertical_state[0]), *extra_true),
+        velocities=(float(state[2]), float(state[3]), float(vertical_state[1]), *unknown),
     )
     truth = Joints(
         stamp_ns=stamp,
@@ -99,13 +123,15 @@ def step_messages(record: RunRecord) -> tuple[list[bytes], ...]:
     measured, vertical = record.measured, record.vertical_measured
     states, heave = record.states, record.vertical_states
     speed = record.measured_speed_m_s
+    names, extra, extra_true = _extra_columns(record)
+    unknown = np.full((stamps.size, len(names)), np.nan)
     return (
         clock_cdr_many(stamps),
         joints_cdr_many(
             stamps,
-            WHEELSET_JOINTS,
-            np.column_stack([measured[:, 0], measured[:, 1], vertical[:, 0]]),
-            np.column_stack([measured[:, 2], measured[:, 3], vertical[:, 1]]),
+            WHEELSET_JOINTS + names,
+            np.column_stack([measured[:, 0], measured[:, 1], vertical[:, 0], extra]),
+            np.column_stack([measured[:, 2], measured[:, 3], vertical[:, 1], unknown]),
         ),
         odometry_cdr_many(
             stamps,
@@ -114,9 +140,9 @@ def step_messages(record: RunRecord) -> tuple[list[bytes], ...]:
         ),
         joints_cdr_many(
             stamps,
-            WHEELSET_JOINTS,
-            np.column_stack([states[:, 0], states[:, 1], heave[:, 0]]),
-            np.column_stack([states[:, 2], states[:, 3], heave[:, 1]]),
+            WHEELSET_JOINTS + names,
+            np.column_stack([states[:, 0], states[:, 1], heave[:, 0], extra_true]),
+            np.column_stack([states[:, 2], states[:, 3], heave[:, 1], unknown]),
         ),
         joints_cdr_many(
             stamps,

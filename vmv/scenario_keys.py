@@ -214,6 +214,15 @@ DESCRIPTIONS: dict[str, str] = {
     'the odometry scale factor [m]',
     'sensor.odometry_noise_std_m': 'standard deviation of the white reading noise of the reported '
     'distance, encoder quantisation (<= spacing/100) [m]',
+    'sensor.frame_yaw_rate': 'a gyro on the bogie frame of the instrumented axle: its yaw rate '
+    'is measured and published (bogie_1/yaw_rate; needs a vehicle with a bogie frame)',
+    'sensor.frame_yaw_rate_noise_std_rad_s': 'standard deviation of the white noise on the '
+    'measured bogie-frame yaw rate [rad/s]',
+    'sensor.axlebox_lateral_acceleration': 'an accelerometer on the axle box of the instrumented '
+    'axle: the wheelset lateral acceleration is measured and published '
+    '(wheelset_1/lateral_acceleration)',
+    'sensor.axlebox_lateral_acceleration_noise_std_m_s2': 'standard deviation of the white noise '
+    'on the measured axle-box lateral acceleration [m/s²]',
     'sensor.seed': 'seed of the sensor errors (white noise, drift and odometry streams; same '
     'seed, same errors; >= 0)',
     'estimator.method': 'live estimator: raw | kinematic | kalman (wiener and kalman_rts are '

@@ -93,6 +93,23 @@ def _linear_wheelset(scenario: Any) -> VehicleModel:
     return LinearWheelsetVehicle(scenario.vehicle, scenario.vertical_wheelset())
 
 
+def _without_frame(scenario: Any) -> None:
+    """Refuse a bogie-frame gyro on a vehicle that has no bogie frame."""
+    if scenario.sensor.frame_yaw_rate:
+        raise ValueError(
+            f'sensor.frame_yaw_rate needs a bogie frame, and vehicle_model '
+            f'{scenario.vehicle_model} has none (half_car and full_car have one)'
+        )
+
+
+def _both(*checks: Callable[[Any], None]) -> Callable[[Any], None]:
+    def check(scenario: Any) -> None:
+        for each in checks:
+            each(scenario)
+
+    return check
+
+
 def _starts_centred(scenario: Any) -> None:
     if scenario.run.initial_lateral_m != 0.0:
         raise ValueError(
@@ -157,7 +174,7 @@ register_vehicle(
         'linear_wheelset',
         'the linear wheelset (sections vehicle, vertical)',
         _linear_wheelset,
-        _starts_centred,
+        _both(_without_frame, _starts_centred),
     )
 )
 register_vehicle(
@@ -165,7 +182,7 @@ register_vehicle(
         'nonlinear_wheelset',
         'the leading wheelset of section half_car on its contact table',
         _nonlinear_wheelset,
-        _on_contact_table(_half_car_section),
+        _both(_without_frame, _on_contact_table(_half_car_section)),
     )
 )
 register_vehicle(

@@ -31,6 +31,7 @@ from sim_core.vehicles.half_car import (
 )
 from sim_core.vehicles.model import CriticalSpeeds, ModelError
 from sim_core.vehicles.rail_vehicle import (
+    body_acceleration,
     grid,
     measured_record,
     rail_contact,
@@ -123,7 +124,17 @@ class FullCarVehicle:
             self.params.friction_coefficient, self.critical_speeds().linear_m_s,
             self.model.contact.nadal_limit(self.params.friction_coefficient),
         )  # fmt: skip
-        return measured_record(run, sensor, states, vertical_states, rails, health, stopped)
+        extra = None
+        if sensor.extra_sensors:
+            # the gyro on the frame of the measuring wheelset's bogie (wheelsets 1, 2: frame 1)
+            frame = STATE_NAMES.index(f'frame_{(wheelset + 1) // 2}/yaw_rate')
+            acceleration = body_acceleration(
+                self.model, rows, columns[0], result.loads[:n, wheelset - 1]
+            )
+            extra = np.column_stack([rows[:, frame], acceleration])
+        return measured_record(
+            run, sensor, states, vertical_states, rails, health, stopped, extra
+        )
 
     def critical_speeds(self) -> CriticalSpeeds:
         return CriticalSpeeds(_critical_speed_m_s(_vehicle(self.params), self.contact_table))

@@ -36,6 +36,7 @@ from sim_core.sensor import AxleSensor
 from sim_core.stability import linear_critical_speed
 from sim_core.vehicles.model import CriticalSpeeds, LinearTrackInput, ModelError
 from sim_core.vehicles.rail_vehicle import (
+    body_acceleration,
     grid,
     measured_record,
     rail_contact,
@@ -65,6 +66,7 @@ _COLUMNS = [
 _LATERAL = [
     STATE_NAMES.index(f'{body}/lateral') for body in ('wheelset_1', 'wheelset_2', 'frame', 'car')
 ]
+_FRAME_YAW_RATE = STATE_NAMES.index('frame/yaw_rate')
 _PRIMARY_STIFFNESSES = (
     'primary_lateral_stiffness_n_per_m',
     'primary_longitudinal_stiffness_n_per_m',
@@ -172,7 +174,13 @@ class HalfCarVehicle:
             run, rails, states, result.loads[:n, 0], self.params.friction_coefficient,
             self.critical_speeds().linear_m_s, self.model.nadal_limit,
         )  # fmt: skip
-        return measured_record(run, sensor, states, vertical_states, rails, health, stopped)
+        extra = None
+        if sensor.extra_sensors:
+            acceleration = body_acceleration(self.model, rows, _COLUMNS[0], result.loads[:n, 0])
+            extra = np.column_stack([rows[:, _FRAME_YAW_RATE], acceleration])
+        return measured_record(
+            run, sensor, states, vertical_states, rails, health, stopped, extra
+        )
 
     def critical_speeds(self) -> CriticalSpeeds:
         return CriticalSpeeds(_critical_speed_m_s(self.params, self.contact_table))

@@ -66,7 +66,20 @@ class NonlinearWheelsetVehicle:
             critical_speed_m_s=self.critical_speeds().linear_m_s,
             nadal_limit=model.nadal_limit,
         )
-        return measured_record(run, sensor, states, vertical_states, rails, health, stopped)
+        extra = None
+        if sensor.extra_sensors:
+            # no frame (held on the centreline); ÿ = (Y_right - Y_left - k_y y - c_y ẏ)/m
+            p = model.params
+            force = (
+                y_force[:, 1]
+                - y_force[:, 0]
+                - p.lateral_stiffness_n_per_m * states[:, 0]
+                - p.lateral_damping_n_s_per_m * states[:, 2]
+            )
+            extra = np.column_stack([np.full(n, np.nan), force / p.mass_kg])
+        return measured_record(
+            run, sensor, states, vertical_states, rails, health, stopped, extra
+        )
 
     def critical_speeds(self) -> CriticalSpeeds:
         from sim_core.nonlinear_wheelset_stability import linear_critical_speed

@@ -4,7 +4,9 @@ The half car, the full car and the nonlinear wheelset run over a lateral track (
 vertical track input, so a longitudinal level is refused), on the contact of a RSGEO table file or
 S1002 on 60E1 at 1:40; a run that derails, climbs or lifts a wheel is published up to the event.
 Their measuring wheelset's states become the run record on the scenario's sample grid, with the
-sensor applied and the health of the measuring wheelset's wheels.
+sensor applied and the health of the measuring wheelset's wheels. The extra sensors' true values
+come from the state at each sample: the frame's yaw rate is a state, the wheelset's lateral
+acceleration its equation of motion evaluated there (:func:`body_acceleration`).
 """
 
 from functools import lru_cache
@@ -30,6 +32,7 @@ from sim_core.track import RailGeometry
 
 __all__ = [
     'SimulatedRun',
+    'body_acceleration',
     'check_contact_table',
     'check_gauge_clearance',
     'check_lateral_track',
@@ -133,10 +136,19 @@ def measured_record(
     rails: RailGeometry,
     health: VehicleHealth,
     stopped: str,
+    extra_states: NDArray[np.float64] | None = None,
 ) -> RunRecord:
     """The run record of a measuring wheelset: the sensor applied to its states on the first
-    ``len(states)`` samples of the run's grid."""
+    ``len(states)`` samples of the run's grid; ``extra_states`` (n, 2) the true values of the
+    extra sensors (needed when the sensor has one enabled)."""
     stamps_ns, s_m = grid(run, states.shape[0])
+    extra_measured = None
+    if sensor.extra_sensors:
+        if extra_states is None:
+            raise SimulationError('the vehicle gives no values for the extra sensors')
+        extra_measured = sensor.measure_extra(extra_states)
+    else:
+        extra_states = None
     measured, vertical_measured = sensor.measure(
         states, vertical_states, step_s=run.period_ns * 1e-9
     )
@@ -153,8 +165,46 @@ def measured_record(
         health=health,
         measured_s_m=measured_s_m,
         measured_speed_m_s=measured_speed_m_s,
+        extra_states=extra_states,
+        extra_measured=extra_measured,
         stopped=stopped,
     )
+
+
+class MultibodyModel(Protocol):
+    """A vehicle M q̈ = Q0 - K q - C q̇ + contact forces (the half car's, the full car's)."""
+
+    @property
+    def mass(self) -> NDArray[np.float64]: ...
+
+    @property
+    def stiffness(self) -> NDArray[np.float64]: ...
+
+    @property
+    def damping(self) -> NDArray[np.float64]: ...
+
+    @property
+    def static_load(self) -> NDArray[np.float64]: ...
+
+
+def body_acceleration(
+    model: MultibodyModel, rows: NDArray[np.float64], dof: int, loads: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Lateral acceleration q̈_dof (n,) [m/s²] of a wheelset at the state rows (n, states): its
+    row of the equations of motion, the suspension (Q0 - K q - C q̇) plus the lateral contact
+    forces of its wheels, from ``loads`` (n, wheel (left, right), [Y, Q, N]) with Y the rail's
+    lateral force toward the track centre (:func:`sim_core.half_car.reference_rhs`'s
+    convention: the wheelset's lateral force is Y_right - Y_left)."""
+    n_dof = model.mass.size
+    q, rates = rows[:, :n_dof], rows[:, n_dof : 2 * n_dof]
+    force = (
+        model.static_load[dof]
+        - q @ model.stiffness[dof]
+        - rates @ model.damping[dof]
+        + loads[:, 1, 0]
+        - loads[:, 0, 0]
+    )
+    return np.asarray(force / model.mass[dof], dtype=np.float64)
 
 
 def wheelset_health(
