@@ -7,7 +7,7 @@
 | wiener | no | multi-channel Wiener deconvolution with the vehicle's transfer functions (inverse/wiener.py) |
 | kalman | yes | augmented-state Kalman filter on the equivalent wheelset, fixed-lag smoothing (estimator.kalman_lag_m) |
 | kalman_rts | no | the same filter with the full Rauch–Tung–Striebel smoother over the run |
-| kalman_full | no | steady-state Kalman/RTS on the vehicle's full linearised state space (inverse/kalman_state_space.py) |
+| kalman_full | no | steady-state Kalman/RTS on the vehicle's full linearised state space (inverse/kalman_state_space.py), with the extra sensors where enabled |
 | unscented_rts | no | unscented Kalman/RTS smoother on the nonlinear lateral half car (inverse/unscented.py, inverse/unscented_estimator.py) |
 
 Each is built from the vehicle as the estimators model it
@@ -39,6 +39,7 @@ from inverse.registry import (
     register_estimator,
 )
 from inverse.wiener import WienerParams, wiener_batch
+from sim_core.sensor import EXTRA_SENSORS
 
 __all__ = ['kinematic_model']
 
@@ -144,17 +145,28 @@ def track_input_vehicle(context: EstimatorContext) -> TrackInputVehicle:
         lateral_index=linear.lateral_index,
         yaw_index=linear.yaw_index,
         speed_m_s=context.speed_m_s,
+        lateral_rate_index=linear.lateral_rate_index,
+        frame_yaw_rate_index=linear.frame_yaw_rate_index,
     )
+
+
+def _kalman_full_sensors(
+    context: EstimatorContext, lateral: Array, yaw: Array, vertical: Array, extra: dict[str, Array]
+) -> BatchEstimate:
+    params = StateSpaceKalmanParams.from_parts(
+        vehicle=track_input_vehicle(context),
+        spacing_m=context.spacing_m,
+        sensor=context.sensor,
+        extra_sensors=tuple(extra),
+    )
+    result = state_space_smooth(params, lateral, yaw, extra)
+    return _smoothed(result, context, lateral, yaw, vertical)
 
 
 def _kalman_full(
     context: EstimatorContext, lateral: Array, yaw: Array, vertical: Array
 ) -> BatchEstimate:
-    params = StateSpaceKalmanParams.from_parts(
-        vehicle=track_input_vehicle(context), spacing_m=context.spacing_m, sensor=context.sensor
-    )
-    result = state_space_smooth(params, lateral, yaw)
-    return _smoothed(result, context, lateral, yaw, vertical)
+    return _kalman_full_sensors(context, lateral, yaw, vertical, {})
 
 
 def _unscented_rts(
@@ -192,6 +204,8 @@ register_estimator(
         'kalman_full',
         "steady-state Kalman/RTS on the vehicle's full linearised state space",
         batch=_kalman_full,
+        sensors=EXTRA_SENSORS,
+        extra_batch=_kalman_full_sensors,
     )
 )
 register_estimator(

@@ -8,7 +8,10 @@ trailing wheelset meets the track a wheelbase L later::
     ẋ = A x + b₁ a(s) + b₂ a(s - L),      s = V t,
 
 measured at the leading wheelset, ỹ = y₁ + b_y + v_y, ψ̃ = ψ₁ + b_ψ + v_ψ (sensor biases as in
-:mod:`inverse.kalman_model`). The alignment a is the German shaping filter of
+:mod:`inverse.kalman_model`), and, where the scenario enables them, by the extra sensors
+(sim_core/sensor.py): the bogie frame's yaw rate, a state (a row of C), and the axle box's
+lateral acceleration ÿ₁ = (A x + b₁ a(s) + b₂ a(s - L))_ẏ₁, the ẏ₁ row of A with the track
+input's rows (a(s - L) from the delay register), each with the white noise of its sensor. The alignment a is the German shaping filter of
 :mod:`inverse.shaping` in s, w = [a, a'], dw/ds = F_t w + G_t ξ(s). With Δs the sample spacing
 and Δt = Δs/V, one step of the augmented state z = [x, w, d₁ … d_M, b_ψ, b_y] is exact for the
 pair (x, w) — the matrix exponential of [[A, b₁ e₁ᵀ], [0, V F_t]] Δt and its Van Loan noise
@@ -41,6 +44,7 @@ and 8; Anderson & Moore, Optimal Filtering (1979), §4.4 (steady-state filter) a
 """
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -52,11 +56,20 @@ from inverse.kalman import discretise
 from inverse.kalman_model import SensorBiasWalks
 from inverse.shaping import GERMAN_LOW_A, shaping_filter
 from inverse.wiener import modelled_noise
-from sim_core.sensor import AxleSensor
+from sim_core.sensor import EXTRA_SENSORS, AxleSensor
 
-__all__ = ['StateSpaceKalmanParams', 'StateSpaceResult', 'TrackInputVehicle', 'state_space_smooth']
+__all__ = [
+    'EXTRA_NOISE_FLOORS',
+    'StateSpaceKalmanParams',
+    'StateSpaceResult',
+    'TrackInputVehicle',
+    'state_space_smooth',
+]
 
 Array = NDArray[np.float64]
+#: Smallest noise std the filter models for each extra sensor (a perfect sensor's value is not
+#: trusted beyond the model): 1e-6 rad/s of frame yaw rate, 1e-4 m/s² of lateral acceleration.
+EXTRA_NOISE_FLOORS = {'frame_yaw_rate': 1e-6, 'axlebox_lateral_acceleration': 1e-4}
 _RICCATI_TOL = 1e-12
 _DOUBLING_STEPS = 100
 
@@ -67,7 +80,9 @@ class TrackInputVehicle:
 
     ``state_matrix`` (n, n) [1/s], ``lead_input`` and ``trail_input`` (n,) per metre of alignment
     under the leading and the trailing wheelset, ``trail_delay_m`` L (0: no trailing wheelset),
-    ``lateral_index`` and ``yaw_index`` the states the sensor measures (leading wheelset y, ψ).
+    ``lateral_index`` and ``yaw_index`` the states the sensor measures (leading wheelset y, ψ),
+    ``lateral_rate_index`` its ẏ and ``frame_yaw_rate_index`` the bogie frame's yaw rate (None:
+    not in the model, so the extra sensor cannot be used).
     """
 
     state_matrix: Array
@@ -77,6 +92,8 @@ class TrackInputVehicle:
     lateral_index: int
     yaw_index: int
     speed_m_s: float
+    lateral_rate_index: int | None = None
+    frame_yaw_rate_index: int | None = None
 
     def __post_init__(self) -> None:
         A = np.asarray(self.state_matrix, dtype=np.float64)
@@ -87,8 +104,9 @@ class TrackInputVehicle:
             b = np.asarray(getattr(self, name), dtype=np.float64)
             if b.shape != (n,) or not np.all(np.isfinite(b)):
                 raise EstimatorError(f'{name} must be finite with shape ({n},), got {b.shape}')
-        for name in ('lateral_index', 'yaw_index'):
-            if not 0 <= getattr(self, name) < n:
+        for name in ('lateral_index', 'yaw_index', 'lateral_rate_index', 'frame_yaw_rate_index'):
+            index = getattr(self, name)
+            if index is not None and not 0 <= index < n:
                 raise EstimatorError(f'{name} must index a state (0…{n - 1})')
         require_positive(self, 'speed_m_s')
         if not (math.isfinite(self.trail_delay_m) and self.trail_delay_m >= 0.0):
@@ -117,15 +135,28 @@ class StateSpaceKalmanParams:
     register_noise_per_sqrt_m: float = 1e-6
     yaw_bias_walk_rad_per_sqrt_m: float = 1e-7
     lateral_bias_walk_m_per_sqrt_m: float | None = None  # None: no lateral bias state
+    #: the extra sensors used (names of sim_core.sensor.EXTRA_SENSORS) and their noise std
+    extra_sensors: tuple[str, ...] = ()
+    extra_noise_std: tuple[float, ...] = ()
 
     @classmethod
     def from_parts(
-        cls, *, vehicle: TrackInputVehicle, spacing_m: float, sensor: AxleSensor
+        cls,
+        *,
+        vehicle: TrackInputVehicle,
+        spacing_m: float,
+        sensor: AxleSensor,
+        extra_sensors: tuple[str, ...] = (),
     ) -> 'StateSpaceKalmanParams':
-        """Parameters from the scenario's pieces: noise floors and bias walks as the Kalman filter's."""
+        """Parameters from the scenario's pieces: noise floors and bias walks as the Kalman
+        filter's; ``extra_sensors`` the extra sensors to use, with the sensor's noise (raised to
+        :data:`EXTRA_NOISE_FLOORS`)."""
         walks = SensorBiasWalks.from_sensor(sensor, vehicle.speed_m_s)
         lateral_noise_std_m, yaw_noise_std_rad = modelled_noise(sensor)
+        noise = dict(zip(EXTRA_SENSORS, sensor.extra_noise_std.tolist(), strict=True))
         return cls(
+            extra_sensors=extra_sensors,
+            extra_noise_std=tuple(max(noise[n], EXTRA_NOISE_FLOORS[n]) for n in extra_sensors),
             vehicle=vehicle,
             spacing_m=spacing_m,
             lateral_noise_std_m=lateral_noise_std_m,
@@ -150,6 +181,17 @@ class StateSpaceKalmanParams:
         walk = self.lateral_bias_walk_m_per_sqrt_m
         if walk is not None and not (math.isfinite(walk) and walk > 0):
             raise EstimatorError(f'lateral_bias_walk_m_per_sqrt_m must be > 0, got {walk!r}')
+        if len(self.extra_noise_std) != len(self.extra_sensors) or not all(
+            math.isfinite(v) and v > 0 for v in self.extra_noise_std
+        ):
+            raise EstimatorError('extra_noise_std must hold one value > 0 per extra sensor')
+        for name in self.extra_sensors:
+            index = {
+                'frame_yaw_rate': self.vehicle.frame_yaw_rate_index,
+                'axlebox_lateral_acceleration': self.vehicle.lateral_rate_index,
+            }.get(name, -1)
+            if index is None or index < 0:
+                raise EstimatorError(f'the vehicle model cannot predict the extra sensor {name}')
         if 0.0 < self.vehicle.trail_delay_m < self.spacing_m:
             raise EstimatorError(
                 f'the wheelbase ({self.vehicle.trail_delay_m} m) must be at least one spacing '
@@ -171,8 +213,8 @@ class StateSpaceResult:
 class _Discrete:
     Phi: Array  # (m, m)
     Q: Array  # (m, m)
-    H: Array  # (2, m)
-    R: Array  # (2, 2)
+    H: Array  # (p, m): y, ψ and the extra sensors
+    R: Array  # (p, p)
     alignment: int  # index of a in z
 
 
@@ -225,20 +267,37 @@ def _discrete_model(params: StateSpaceKalmanParams) -> _Discrete:
     bias = m - biases
     Phi[bias:, bias:] = np.eye(biases)
     Q[bias, bias] = params.yaw_bias_walk_rad_per_sqrt_m**2 * ds
-    H = np.zeros((2, m))
+    H = np.zeros((2 + len(params.extra_sensors), m))
     H[0, vehicle.lateral_index] = H[1, vehicle.yaw_index] = 1.0
     H[1, bias] = 1.0
     if params.lateral_bias_walk_m_per_sqrt_m is not None:
         Q[bias + 1, bias + 1] = params.lateral_bias_walk_m_per_sqrt_m**2 * ds
         H[0, bias + 1] = 1.0
-    R = np.diag([params.lateral_noise_std_m**2, params.yaw_noise_std_rad**2])
+    for row, name in enumerate(params.extra_sensors, start=2):
+        if name == 'frame_yaw_rate':
+            H[row, vehicle.frame_yaw_rate_index] = 1.0
+            continue
+        rate = vehicle.lateral_rate_index  # ÿ₁ = A_ẏ x + b₁,ẏ a(s) + b₂,ẏ a(s - L)
+        assert rate is not None  # checked by the parameters
+        H[row, :n] = A[rate]
+        H[row, a_index] += b1[rate]
+        if cells:
+            H[row, cell(j0)] += (1.0 - frac) * b2[rate]
+            H[row, cell(j0 + 1)] += frac * b2[rate]
+    R = np.diag(
+        [
+            params.lateral_noise_std_m**2,
+            params.yaw_noise_std_rad**2,
+            *(std**2 for std in params.extra_noise_std),
+        ]
+    )
     return _Discrete(Phi=Phi, Q=0.5 * (Q + Q.T), H=H, R=R, alignment=a_index)
 
 
 @dataclass(frozen=True, slots=True)
 class _Steady:
-    K: Array  # (m, 2) gain
-    S_inv: Array  # (2, 2) inverse innovation covariance
+    K: Array  # (m, p) gain
+    S_inv: Array  # (2, 2) inverse innovation covariance of y and ψ (the NIS's, 2 dof)
     J: Array  # (m, m) smoother gain
     P_f: Array  # (m, m) filtered covariance
     P_p: Array  # (m, m) predicted covariance
@@ -285,7 +344,8 @@ def _steady(model: _Discrete) -> _Steady:
     K = P @ H.T @ np.linalg.inv(S)
     P_f = P - K @ S @ K.T
     J = P_f @ Phi.T @ np.linalg.pinv(P, rcond=1e-13, hermitian=True)
-    return _Steady(K=K, S_inv=np.asarray(np.linalg.inv(S), dtype=np.float64), J=J, P_f=P_f, P_p=P)
+    S_inv = np.asarray(np.linalg.inv(S[:2, :2]), dtype=np.float64)
+    return _Steady(K=K, S_inv=S_inv, J=J, P_f=P_f, P_p=P)
 
 
 def _smoothed_variance(steady: _Steady, index: int, n: int) -> Array:
@@ -306,26 +366,39 @@ def _smoothed_variance(steady: _Steady, index: int, n: int) -> Array:
 
 
 def state_space_smooth(
-    params: StateSpaceKalmanParams, lateral_m: ArrayLike, yaw_rad: ArrayLike
+    params: StateSpaceKalmanParams,
+    lateral_m: ArrayLike,
+    yaw_rad: ArrayLike,
+    extra: Mapping[str, ArrayLike] | None = None,
 ) -> StateSpaceResult:
     """Steady-state filter and RTS smoother over a whole record on the uniform grid.
 
     Parameters
     ----------
     lateral_m, yaw_rad : (n,) measured y [m] and ψ [rad] of the leading wheelset, one per spacing
+    extra : the measured extra sensors by name, (n,) each: those of ``params.extra_sensors``
+        (frame yaw rate [rad/s], lateral acceleration [m/s²])
+
+    The NIS is that of y and ψ (2 degrees of freedom, with or without extra sensors).
     """
     y, psi = measured_pair(lateral_m, yaw_rad)
+    columns = [y, psi]
+    for name in params.extra_sensors:
+        values = np.asarray((extra or {}).get(name, np.full(y.size, np.nan)), dtype=np.float64)
+        if values.shape != y.shape or not np.all(np.isfinite(values)):
+            raise EstimatorError(f'the measured {name} must be finite with shape {y.shape}')
+        columns.append(values)
     model = _discrete_model(params)
     steady = _steady(model)
     Phi, H, K = model.Phi, model.H, steady.K
     n, m = y.size, Phi.shape[0]
-    measured = np.stack([y, psi], axis=1)
+    measured = np.stack(columns, axis=1)
     x_p = np.zeros(m)
     filtered = np.empty((n, m))
     nis = np.empty(n)
     for k in range(n):
         innovation = measured[k] - H @ x_p
-        nis[k] = innovation @ steady.S_inv @ innovation
+        nis[k] = innovation[:2] @ steady.S_inv @ innovation[:2]
         filtered[k] = x_p + K @ innovation
         x_p = Phi @ filtered[k]
     smoothed = filtered[-1].copy()

@@ -107,21 +107,29 @@ class EstimatorContext:
 
 
 BatchForm = Callable[[EstimatorContext, Array, Array, Array], BatchEstimate]
+#: A batch form that also uses extra sensors: the measured ones by name (sim_core.sensor).
+ExtraBatchForm = Callable[[EstimatorContext, Array, Array, Array, dict[str, Array]], BatchEstimate]
 StreamingForm = Callable[[EstimatorContext], StreamingEstimator]
 
 
 @dataclass(frozen=True, slots=True)
 class EstimatorKind:
-    """A registered estimator: name, one-line description, batch and/or streaming form."""
+    """A registered estimator: name, one-line description, batch and/or streaming form, and
+    the extra sensors it can use (``sensors``, names of sim_core.sensor.EXTRA_SENSORS) with the
+    batch form that uses them (``extra_batch``)."""
 
     name: str
     description: str
     batch: BatchForm | None = None
     streaming: StreamingForm | None = None
+    sensors: tuple[str, ...] = ()
+    extra_batch: ExtraBatchForm | None = None
 
     def __post_init__(self) -> None:
         if self.batch is None and self.streaming is None:
             raise ValueError(f'estimator {self.name!r} needs a batch or a streaming form')
+        if bool(self.sensors) != (self.extra_batch is not None):
+            raise ValueError(f'estimator {self.name!r}: extra sensors need their batch form')
 
 
 _KINDS: dict[str, EstimatorKind] = {}
@@ -159,8 +167,13 @@ def run_batch(
     lateral_m: Array,
     yaw_rad: Array,
     vertical_m: Array,
+    extra: dict[str, Array] | None = None,
 ) -> BatchEstimate:
-    """``kind``'s estimates of whole recorded arrays (its streaming form replayed if no batch)."""
+    """``kind``'s estimates of whole recorded arrays (its streaming form replayed if no batch);
+    ``extra``: measured extra sensors by name, used by a kind that can use them."""
+    used = {name: extra[name] for name in kind.sensors if extra and name in extra}
+    if used and kind.extra_batch is not None:
+        return kind.extra_batch(context, lateral_m, yaw_rad, vertical_m, used)
     if kind.batch is not None:
         return kind.batch(context, lateral_m, yaw_rad, vertical_m)
     assert kind.streaming is not None  # one of the two, see EstimatorKind

@@ -188,8 +188,8 @@ class RunRecord:
         are not NaN), in the order of :data:`~sim_core.sensor.EXTRA_SENSORS`."""
         if self.extra_measured is None:
             return ()
-        measured = np.isfinite(self.extra_measured).any(axis=0)
-        return tuple(name for name, used in zip(EXTRA_SENSORS, measured, strict=True) if used)
+        finite = np.isfinite(self.extra_measured)
+        return tuple(name for j, name in enumerate(EXTRA_SENSORS) if finite[:, j].any())
 
     @property
     def odometry_s_m(self) -> NDArray[np.float64]:

@@ -42,9 +42,9 @@ from bags import (
 from inverse.errors import EstimatorError
 from inverse.metrics import BANDS, band_pass
 from inverse.trust import TrustRule
-from vmv.estimators import BatchEstimate, batch_estimate, nis_health
+from vmv.estimators import BatchEstimate, batch_estimate, extra_measured, nis_health
 from vmv.recording import VERTICAL, Recording
-from vmv.report import grid_values, vehicle_speeds, write_report
+from vmv.report import extra_of_bag, grid_values, vehicle_speeds, write_report
 from vmv.run_folder import bag_path
 from vmv.scenario import scenario_to_yaml
 from vmv.scoring import REFERENCE_METHOD, steady_part, trust_windows
@@ -83,7 +83,8 @@ def whole_estimate(recording: Recording, method: str) -> BatchEstimate:
         if recording.has_vertical
         else np.full(grid_ns.size, np.nan)  # no level: NaN through its own filter
     )
-    return batch_estimate(recording.scenario, method, lateral, yaw, vertical)
+    extra = extra_measured(recording.scenario, extra_of_bag(recording.bag, grid_ns))
+    return batch_estimate(recording.scenario, method, lateral, yaw, vertical, extra)
 
 
 def _write_bag(folder: Path, recording: Recording, method: str, result: BatchEstimate) -> Path:

@@ -29,6 +29,7 @@ from inverse.registry import (
     streaming_names,
 )
 from inverse.wiener import vehicle_response
+from sim_core.sensor import EXTRA_SENSORS
 from sim_core.vehicles import ModelError
 
 __all__ = [
@@ -38,9 +39,11 @@ __all__ = [
     'batch_estimate',
     'estimator_context',
     'estimator_names',
+    'extra_measured',
     'model_description',
     'model_error',
     'nis_health',
+    'sensor_users',
     'streaming_estimator',
     'streaming_names',
 ]
@@ -119,10 +122,32 @@ def batch_estimate(
     lateral_m: NDArray[np.float64],
     yaw_rad: NDArray[np.float64],
     vertical_m: NDArray[np.float64],
+    extra: dict[str, NDArray[np.float64]] | None = None,
 ) -> BatchEstimate:
-    """Estimates of ``method`` from a whole recorded measurement (the smoother for Kalman)."""
+    """Estimates of ``method`` from a whole recorded measurement (the smoother for Kalman);
+    ``extra`` the measured extra sensors by name, for a method that uses them."""
     kind = estimator_kind(method)
-    return run_batch(kind, estimator_context(scenario), lateral_m, yaw_rad, vertical_m)
+    return run_batch(kind, estimator_context(scenario), lateral_m, yaw_rad, vertical_m, extra)
+
+
+def extra_measured(scenario: Any, extra: NDArray[np.float64] | None) -> dict[str, Any]:
+    """The scenario's enabled extra sensors by name from a measured (n, 2) array of
+    sim_core.sensor.EXTRA_SENSORS' columns (none without one)."""
+    if extra is None:
+        return {}
+    return {n: extra[:, EXTRA_SENSORS.index(n)] for n in scenario.sensor.extra_sensors}
+
+
+def sensor_users(scenario: Any) -> dict[str, tuple[str, ...]]:
+    """Per method, the scenario's enabled extra sensors that it uses (methods using none left
+    out)."""
+    enabled = scenario.sensor.extra_sensors
+    out = {}
+    for method in estimator_names():
+        used = tuple(n for n in enabled if n in estimator_kind(method).sensors)
+        if used:
+            out[method] = used
+    return out
 
 
 def nis_health(nis: NDArray[np.float64]) -> dict[str, Any]:

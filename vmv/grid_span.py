@@ -40,7 +40,9 @@ class GridSpan:
 
     Truth (alignment, gauge, left rail, level), measurement (lateral, yaw, vertical), the
     leading wheelset's true lateral state, and the live estimator's estimate (None for a run
-    recorded without one; its ``alignment_std_m`` None when the method publishes none).
+    recorded without one; its ``alignment_std_m`` None when the method publishes none);
+    ``extra`` (size, 2) the measured extra sensors (columns of sim_core.sensor.EXTRA_SENSORS,
+    NaN where not measured; None for a run without any).
     """
 
     start: int
@@ -53,6 +55,7 @@ class GridSpan:
     vertical_m: NDArray[np.float64]
     state_lateral_m: NDArray[np.float64]
     published: BatchEstimate | None = None
+    extra: NDArray[np.float64] | None = None
 
     @property
     def size(self) -> int:
@@ -75,6 +78,7 @@ class GridSpan:
             self,
             start=first,
             published=published,
+            extra=None if self.extra is None else self.extra[cut],
             **{name: getattr(self, name)[cut] for name in _ARRAYS},
         )
 
@@ -105,9 +109,11 @@ def _joined(spans: list[GridSpan]) -> GridSpan:
                 if getattr(first, f.name) is not None
             },
         )
+    extras = [span.extra for span in spans if span.extra is not None]
     return GridSpan(
         start=spans[0].start,
         published=published,
+        extra=np.concatenate(extras) if len(extras) == len(spans) else None,
         **{name: np.concatenate([getattr(s, name) for s in spans]) for name in _ARRAYS},
     )
 

@@ -227,6 +227,7 @@ class _ChunkedRun:
             vertical_m=record.vertical_measured[:, 0],
             state_lateral_m=record.states[:, 0],
             published=estimates.batch() if self.estimator is not None else None,
+            extra=record.extra_measured,
         )
 
     def losses(self, spans: Iterator[GridSpan]) -> Callable[[], dict[str, LossReport]]:

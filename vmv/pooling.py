@@ -16,6 +16,7 @@ import numpy as np
 from inverse.metrics import BandSums, VerdictRule, band_entry
 from vmv.estimators import nis_health
 from vmv.scoring import CHANNELS, SectionScore, unobserved_entry
+from vmv.sensor_ablation import ablation_entry, pooled_ablation
 
 __all__ = ['pooled_estimators']
 
@@ -30,10 +31,11 @@ def _pooled_sections_200m(parts: list[dict[str, Any]]) -> dict[str, Any]:
     }
 
 
-def pooled_estimators(scores: list[SectionScore]) -> dict[str, Any]:
+def pooled_estimators(scores: list[SectionScore], scenario: Any) -> dict[str, Any]:
     """The report's ``estimators`` of a run of several sections: their figures pooled."""
     rule = VerdictRule()
     out: dict[str, Any] = {}
+    ablation = pooled_ablation([s.ablation for s in scores])
     for method, last in scores[-1].estimators.items():
         entry: dict[str, Any] = {'source': last['source']}
         reasons = [s.estimators[method].get('unavailable') for s in scores]
@@ -79,5 +81,9 @@ def pooled_estimators(scores: list[SectionScore]) -> dict[str, Any]:
         entry['alignment']['windows'] = [
             w for s in scores for w in s.estimators[method]['alignment']['windows']
         ]
+        if method in ablation and not reason:
+            entry['alignment']['sensor_ablation'] = ablation_entry(
+                scenario, method, ablation[method]
+            )
         out[method] = entry
     return out

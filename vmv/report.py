@@ -25,7 +25,7 @@ from inverse.trust import TrustRule
 from vmv.errors import PipelineError, VehicleStoppedError
 from vmv.estimators import BatchEstimate, estimator_context, model_description
 from vmv.grid_span import GridSpan, SpanBuffer, section_windows
-from vmv.messages import stop_status
+from vmv.messages import EXTRA_JOINTS, stop_status
 from vmv.pooling import pooled_estimators
 from vmv.scenario import Scenario
 from vmv.scoring import SectionScore, score_section
@@ -33,6 +33,7 @@ from vmv.scoring import SectionScore, score_section
 __all__ = [
     'build_report',
     'count_losses',
+    'extra_of_bag',
     'grid_values',
     'loss_summary',
     'report_markdown',
@@ -128,9 +129,25 @@ def _published(bag: RunBag, grid_ns: NDArray[np.int64]) -> BatchEstimate | None:
     )
 
 
+def extra_of_bag(bag: RunBag, grid_ns: NDArray[np.int64]) -> NDArray[np.float64] | None:
+    """The measured extra sensors (n, 2) on the grid, NaN where not recorded; None if none is."""
+    series = bag.joints.get(MEASUREMENT.name)
+    names = () if series is None else series.names
+    if not any(name in names for name in EXTRA_JOINTS.values()):
+        return None
+    return np.column_stack(
+        [
+            grid_values(bag, MEASUREMENT.name, name, grid_ns)
+            if name in names
+            else np.full(grid_ns.size, np.nan)
+            for name in EXTRA_JOINTS.values()
+        ]
+    )
+
+
 def span_of_bag(bag: RunBag, grid_ns: NDArray[np.int64]) -> GridSpan:
-    """The bag's truth, measurement, state and live estimate on the grid (lost samples
-    interpolated)."""
+    """The bag's truth, measurement, state, extra sensors and live estimate on the grid (lost
+    samples interpolated)."""
     return GridSpan(
         start=0,
         alignment_m=grid_values(bag, TRUTH.name, 'alignment', grid_ns),
@@ -142,6 +159,7 @@ def span_of_bag(bag: RunBag, grid_ns: NDArray[np.int64]) -> GridSpan:
         vertical_m=grid_values(bag, MEASUREMENT.name, 'wheelset_1/vertical', grid_ns),
         state_lateral_m=grid_values(bag, STATE.name, 'wheelset_1/lateral', grid_ns),
         published=_published(bag, grid_ns),
+        extra=extra_of_bag(bag, grid_ns),
     )
 
 
@@ -209,7 +227,9 @@ def report_of_spans(
         'estimator_model': model_description(scenario),
         **vehicle_speeds(scenario),
         'response': scores[-1].response,
-        'estimators': scores[0].estimators if len(scores) == 1 else pooled_estimators(scores),
+        'estimators': scores[0].estimators
+        if len(scores) == 1
+        else pooled_estimators(scores, scenario),
         'verdict_rule': VerdictRule().describe(),
         'trust_rule': TrustRule().describe(),
     }

@@ -49,10 +49,12 @@ from vmv.estimators import (
     alignment_response,
     batch_estimate,
     estimator_names,
+    extra_measured,
     nis_health,
 )
 from vmv.grid_span import GridSpan, Section
 from vmv.scenario import Scenario
+from vmv.sensor_ablation import Ablation, ablation_entry, ablation_sums
 
 __all__ = [
     'CHANNELS',
@@ -289,6 +291,8 @@ class SectionScore:
     nis: dict[str, NDArray[np.float64]] = field(default_factory=dict)
     #: (method, channel) -> (Σ w X_estimate, Σ w X_truth) at the forcing wavelength
     forcing: dict[tuple[str, str], tuple[complex, complex]] = field(default_factory=dict)
+    #: the extra sensors' ablation (vmv/sensor_ablation.py)
+    ablation: Ablation = field(default_factory=dict)
 
 
 def score_section(scenario: Scenario, window: GridSpan, section: Section) -> SectionScore:
@@ -332,8 +336,9 @@ def score_section(scenario: Scenario, window: GridSpan, section: Section) -> Sec
             source = f'recomputed from {MEASUREMENT.name}'
             try:
                 result = batch_estimate(
-                    scenario, method, window.lateral_m, window.yaw_rad, window.vertical_m
-                )
+                    scenario, method, window.lateral_m, window.yaw_rad, window.vertical_m,
+                    extra_measured(scenario, window.extra),
+                )  # fmt: skip
             except EstimatorError as error:  # this method cannot model this run: say so
                 entry: dict[str, Any] = {'source': source, 'unavailable': str(error)}
                 for channel in CHANNELS:
@@ -407,6 +412,14 @@ def score_section(scenario: Scenario, window: GridSpan, section: Section) -> Sec
         score.estimators[method]['alignment']['windows'] = entries
     for entry in score.estimators.values():
         entry['alignment'].setdefault('windows', [])
+    keep = cycles['alignment']
+    score.ablation = ablation_sums(
+        scenario, window, results, np.flatnonzero(steady)[keep], alignment[keep], spacing
+    )
+    for method, ablated in score.ablation.items():
+        score.estimators[method]['alignment']['sensor_ablation'] = ablation_entry(
+            scenario, method, ablated
+        )
     score.response = forced_response(
         forcing, window.state_lateral_m[steady], alignment, window.left_m[steady], spacing
     )

@@ -132,9 +132,7 @@ class FullCarVehicle:
                 self.model, rows, columns[0], result.loads[:n, wheelset - 1]
             )
             extra = np.column_stack([rows[:, frame], acceleration])
-        return measured_record(
-            run, sensor, states, vertical_states, rails, health, stopped, extra
-        )
+        return measured_record(run, sensor, states, vertical_states, rails, health, stopped, extra)
 
     def critical_speeds(self) -> CriticalSpeeds:
         return CriticalSpeeds(_critical_speed_m_s(_vehicle(self.params), self.contact_table))

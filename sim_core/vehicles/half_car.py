@@ -124,6 +124,8 @@ class HalfCarLinearisation:
             trail_delay_m=linear.wheelbase_m,
             lateral_index=_COLUMNS[0],
             yaw_index=_COLUMNS[1],
+            lateral_rate_index=_COLUMNS[2],
+            frame_yaw_rate_index=_FRAME_YAW_RATE,
         )
 
 
@@ -178,9 +180,7 @@ class HalfCarVehicle:
         if sensor.extra_sensors:
             acceleration = body_acceleration(self.model, rows, _COLUMNS[0], result.loads[:n, 0])
             extra = np.column_stack([rows[:, _FRAME_YAW_RATE], acceleration])
-        return measured_record(
-            run, sensor, states, vertical_states, rails, health, stopped, extra
-        )
+        return measured_record(run, sensor, states, vertical_states, rails, health, stopped, extra)
 
     def critical_speeds(self) -> CriticalSpeeds:
         return CriticalSpeeds(_critical_speed_m_s(self.params, self.contact_table))

@@ -68,7 +68,9 @@ class ModelError:
 class LinearTrackInput:
     """ẋ = A x + b₁ a(s) + b₂ a(s - L) in time: the vehicle linearised with the alignment a as
     input under its leading and (a wheelbase L later) trailing wheelset, measured at the states
-    ``lateral_index`` and ``yaw_index`` (leading wheelset y, ψ)."""
+    ``lateral_index`` and ``yaw_index`` (leading wheelset y, ψ); ``lateral_rate_index`` is its
+    ẏ (whose row of A gives the axle box's lateral acceleration) and ``frame_yaw_rate_index`` the
+    bogie frame's yaw rate (None: the vehicle has no frame)."""
 
     state_matrix: NDArray[np.float64]
     lead_input: NDArray[np.float64]
@@ -76,6 +78,8 @@ class LinearTrackInput:
     trail_delay_m: float
     lateral_index: int
     yaw_index: int
+    lateral_rate_index: int | None = None
+    frame_yaw_rate_index: int | None = None
 
 
 class AlignmentResponse(Protocol):
@@ -171,4 +175,5 @@ class WheelsetLinearisation:
             trail_delay_m=0.0,
             lateral_index=0,
             yaw_index=1,
+            lateral_rate_index=2,
         )

@@ -77,9 +77,7 @@ class NonlinearWheelsetVehicle:
                 - p.lateral_damping_n_s_per_m * states[:, 2]
             )
             extra = np.column_stack([np.full(n, np.nan), force / p.mass_kg])
-        return measured_record(
-            run, sensor, states, vertical_states, rails, health, stopped, extra
-        )
+        return measured_record(run, sensor, states, vertical_states, rails, health, stopped, extra)
 
     def critical_speeds(self) -> CriticalSpeeds:
         from sim_core.nonlinear_wheelset_stability import linear_critical_speed
