@@ -156,10 +156,9 @@ def test_noise_is_as_configured_in_its_own_stream_and_the_same_in_chunks() -> No
 def test_enabling_the_extra_sensors_leaves_the_base_measurement_unchanged() -> None:
     flat = {'sensor.lateral_noise_std_m': 1e-4, 'sensor.yaw_noise_std_rad': 5e-5}
     plain = scenario_from_flat(flat).simulate()
-    extra = scenario_from_flat(
-        {**flat, 'sensor.axlebox_lateral_acceleration': True}
-    ).simulate()
+    extra = scenario_from_flat({**flat, 'sensor.axlebox_lateral_acceleration': True}).simulate()
     np.testing.assert_array_equal(plain.measured, extra.measured)
     np.testing.assert_array_equal(plain.odometry_s_m, extra.odometry_s_m)
-    assert plain.extra_states is None and plain.extra_measured is None
+    assert plain.extra_states is None
+    assert plain.extra_measured is None
     assert plain.extra_sensors == ()
