@@ -8,7 +8,7 @@
 | kalman | yes | augmented-state Kalman filter on the equivalent wheelset, fixed-lag smoothing (estimator.kalman_lag_m) |
 | kalman_rts | no | the same filter with the full Rauch–Tung–Striebel smoother over the run |
 | kalman_full | no | steady-state Kalman/RTS on the vehicle's full linearised state space (inverse/kalman_state_space.py), with the extra sensors where enabled |
-| unscented_rts | no | unscented Kalman/RTS smoother on the nonlinear lateral half car (inverse/unscented.py, inverse/unscented_estimator.py) |
+| unscented_rts | no | unscented Kalman/RTS smoother on the nonlinear lateral half car (inverse/unscented.py, inverse/unscented_estimator.py), with the frame yaw rate where enabled |
 
 Each is built from the vehicle as the estimators model it
 (:class:`~sim_core.vehicles.EstimatorVehicle`): kinematic takes b and r0 of the equivalent wheelset
@@ -169,13 +169,19 @@ def _kalman_full(
     return _kalman_full_sensors(context, lateral, yaw, vertical, {})
 
 
-def _unscented_rts(
-    context: EstimatorContext, lateral: Array, yaw: Array, vertical: Array
+def _unscented_rts_sensors(
+    context: EstimatorContext, lateral: Array, yaw: Array, vertical: Array, extra: dict[str, Array]
 ) -> BatchEstimate:
     from inverse.unscented_estimator import unscented_estimate  # numba only when it runs
 
-    result = unscented_estimate(context, lateral, yaw)
+    result = unscented_estimate(context, lateral, yaw, extra.get('frame_yaw_rate'))
     return _smoothed(result, context, lateral, yaw, vertical)
+
+
+def _unscented_rts(
+    context: EstimatorContext, lateral: Array, yaw: Array, vertical: Array
+) -> BatchEstimate:
+    return _unscented_rts_sensors(context, lateral, yaw, vertical, {})
 
 
 register_estimator(_kinematic_family('raw'))
@@ -213,5 +219,7 @@ register_estimator(
         'unscented_rts',
         'unscented Kalman/RTS smoother on the nonlinear lateral half car and its contact table',
         batch=_unscented_rts,
+        sensors=('frame_yaw_rate',),
+        extra_batch=_unscented_rts_sensors,
     )
 )

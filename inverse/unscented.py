@@ -10,8 +10,8 @@ vehicle over Δt = Δs/V with the alignment under each wheelset linear in time o
 (:func:`inverse.half_car_lateral.propagate`), the track by its exact discrete shaping filter, and
 adds the process noise: the shaping noise, white noise on the wheelsets' lateral and yaw rates
 (the reduced model's error against the simulator, measured: see :class:`UnscentedParams`) and on
-the register. The measurement (leading wheelset y, ψ plus biases) is linear, so the update is
-the Kalman update. The smoother is the unscented RTS smoother (Särkkä, IEEE TAC 53, 2008): gain
+the register. The measurement (leading wheelset y, ψ plus biases, and the bogie frame's yaw rate,
+a state, where the scenario has that gyro) is linear, so the update is the Kalman update. The smoother is the unscented RTS smoother (Särkkä, IEEE TAC 53, 2008): gain
 G_k = C_{k+1} P⁻_{k+1}⁻¹ from the cross-covariance of the sigma points before and after the step.
 
 Why this method (measured on the seed-002 cases, S1002/60E1 and the DTU table): the measurement
@@ -43,7 +43,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import solve_continuous_lyapunov
 
 from inverse.errors import EstimatorError, measured_pair, require_positive
-from inverse.half_car_lateral import N_LATERAL_STATE, LateralHalfCar, propagate
+from inverse.half_car_lateral import LATERAL_DOFS, N_LATERAL_STATE, LateralHalfCar, propagate
 from inverse.kalman import discretise
 from inverse.shaping import GERMAN_LOW_A, shaping_filter
 
@@ -88,6 +88,9 @@ class UnscentedParams:
     lateral_bias_walk_m_per_sqrt_m: float | None = None
     lateral_bias_std_m: float = 1e-4
     substeps: int = 4
+    #: extra sensors used (sim_core.sensor.EXTRA_SENSORS; the frame yaw rate only) and noise std
+    extra_sensors: tuple[str, ...] = ()
+    extra_noise_std: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
         require_positive(
@@ -106,6 +109,14 @@ class UnscentedParams:
         )
         if self.substeps < 1:
             raise EstimatorError(f'substeps must be >= 1, got {self.substeps!r}')
+        if set(self.extra_sensors) - {'frame_yaw_rate'}:
+            raise EstimatorError(
+                f'the unscented smoother uses the frame yaw rate only, got {self.extra_sensors}'
+            )
+        if len(self.extra_noise_std) != len(self.extra_sensors) or not all(
+            math.isfinite(v) and v > 0 for v in self.extra_noise_std
+        ):
+            raise EstimatorError('extra_noise_std must hold one value > 0 per extra sensor')
         if self.vehicle.wheelbase_m < self.spacing_m:
             raise EstimatorError(
                 f'the wheelbase ({self.vehicle.wheelbase_m} m) must be at least one spacing '
@@ -247,24 +258,47 @@ def _sigma_points(mean: Array, P: Array, alpha: float) -> Array:
 
 
 def unscented_smooth(
-    params: UnscentedParams, lateral_m: ArrayLike, yaw_rad: ArrayLike
+    params: UnscentedParams,
+    lateral_m: ArrayLike,
+    yaw_rad: ArrayLike,
+    frame_yaw_rate_rad_s: ArrayLike | None = None,
 ) -> UnscentedResult:
     """Cubature filter and RTS smoother over a whole record on the uniform grid.
 
     Parameters
     ----------
     lateral_m, yaw_rad : (n,) measured y [m] and ψ [rad] of the leading wheelset, one per spacing
+    frame_yaw_rate_rad_s : (n,) the measured bogie-frame yaw rate, needed when
+        ``params.extra_sensors`` holds it
+
+    The NIS is that of y and ψ (2 degrees of freedom).
     """
     y, psi = measured_pair(lateral_m, yaw_rad)
     layout = _layout(params)
     n = layout.n
     Phi_w, Q_w, stationary = _track_matrices(params)
     Q = _process_noise(params, layout, Q_w)
-    H = np.zeros((2, n))
+    H = np.zeros((2 + len(params.extra_sensors), n))
     H[0, 0] = H[1, 1] = H[1, layout.bias] = 1.0
     if params.lateral_bias_walk_m_per_sqrt_m is not None:
         H[0, layout.bias + 1] = 1.0
-    R = np.diag([params.lateral_noise_std_m**2, params.yaw_noise_std_rad**2])
+    columns = [y, psi]
+    if params.extra_sensors:
+        H[2, _HALF + LATERAL_DOFS.index(11)] = 1.0  # the frame's yaw rate (DOF 11: frame/yaw)
+        rate = np.asarray(frame_yaw_rate_rad_s, dtype=np.float64)
+        if rate.shape != y.shape or not np.all(np.isfinite(rate)):
+            raise EstimatorError(
+                f'the measured frame_yaw_rate must be finite with shape {y.shape}'
+            )
+        columns.append(rate)
+    measured = np.stack(columns, axis=1)
+    R = np.diag(
+        [
+            params.lateral_noise_std_m**2,
+            params.yaw_noise_std_rad**2,
+            *(std**2 for std in params.extra_noise_std),
+        ]
+    )
     low, high = params.vehicle.u_range_m
     samples = y.size
     m_f, m_p = np.empty((samples, n)), np.empty((samples, n))
@@ -276,10 +310,10 @@ def unscented_smooth(
     stop_reason, stop = '', samples
     for k in range(samples):
         m_p[k] = mean
-        innovation = np.array([y[k], psi[k]]) - H @ mean
+        innovation = measured[k] - H @ mean
         S = H @ P @ H.T + R
         K = np.linalg.solve(S, H @ P).T
-        nis[k] = innovation @ np.linalg.solve(S, innovation)
+        nis[k] = innovation[:2] @ np.linalg.solve(S[:2, :2], innovation[:2])
         mean = mean + K @ innovation
         P = P - K @ S @ K.T
         P = 0.5 * (P + P.T)

@@ -27,6 +27,7 @@ from numpy.typing import NDArray
 from inverse.errors import EstimatorError
 from inverse.half_car_lateral import LateralHalfCar
 from inverse.kalman_model import SensorBiasWalks
+from inverse.kalman_state_space import EXTRA_NOISE_FLOORS
 from inverse.registry import EstimatorContext
 from inverse.shaping import GERMAN_HIGH_A, GERMAN_LOW_A
 from inverse.unscented import UnscentedParams, UnscentedResult, unscented_smooth
@@ -36,8 +37,11 @@ from sim_core.vehicles.half_car import HalfCarLinearisation
 __all__ = ['unscented_estimate', 'unscented_params']
 
 
-def unscented_params(context: EstimatorContext) -> UnscentedParams:
-    """The smoother's parameters for ``context``; EstimatorError for what it cannot represent."""
+def unscented_params(
+    context: EstimatorContext, extra_sensors: tuple[str, ...] = ()
+) -> UnscentedParams:
+    """The smoother's parameters for ``context`` (with the extra sensors ``extra_sensors``, the
+    frame yaw rate at most); EstimatorError for what it cannot represent."""
     if not isinstance(context.vehicle, HalfCarLinearisation):
         raise EstimatorError(
             'unscented_rts models the half car on its contact table (vehicle_model half_car '
@@ -77,14 +81,26 @@ def unscented_params(context: EstimatorContext) -> UnscentedParams:
             walks.lateral_walk_m_per_sqrt_m if walks.lateral_drifts else None
         ),
         lateral_bias_std_m=walks.lateral_std_m,
+        extra_sensors=extra_sensors,
+        extra_noise_std=tuple(
+            max(context.sensor.frame_yaw_rate_noise_std_rad_s, EXTRA_NOISE_FLOORS[name])
+            for name in extra_sensors
+        ),
     )
 
 
 def unscented_estimate(
-    context: EstimatorContext, lateral_m: NDArray[np.float64], yaw_rad: NDArray[np.float64]
+    context: EstimatorContext,
+    lateral_m: NDArray[np.float64],
+    yaw_rad: NDArray[np.float64],
+    frame_yaw_rate_rad_s: NDArray[np.float64] | None = None,
 ) -> UnscentedResult:
-    """The smoothed estimate of the whole record; EstimatorError if it diverged."""
-    result = unscented_smooth(unscented_params(context), lateral_m, yaw_rad)
+    """The smoothed estimate of the whole record (with the measured frame yaw rate if given);
+    EstimatorError if it diverged."""
+    sensors = () if frame_yaw_rate_rad_s is None else ('frame_yaw_rate',)
+    result = unscented_smooth(
+        unscented_params(context, sensors), lateral_m, yaw_rad, frame_yaw_rate_rad_s
+    )
     if result.stop_reason:
         raise EstimatorError(
             f'unscented_rts stopped at s = {result.stop_s_m:.1f} m of the record: '
