@@ -28,13 +28,14 @@ q_m² on the leading rail input (forces of the real vehicle the linear model doe
 small white noise on the register (the hold's error).
 
 The model is time invariant, so the filter runs with its steady-state gain (the discrete
-Riccati equation solved by doubling): the first samples after a start are filtered with the converged gain
+Riccati equation solved by doubling, :mod:`inverse.steady_state`): the first samples after a start are filtered with the converged gain
 rather than the transient one, which only matters within a correlation length of the start (a
 report leaves out its run-in and transient). The Rauch–Tung–Striebel smoother runs with the
 steady smoother gain J = P_f Φᵀ P_p⁺ (pseudo-inverse: states the track does not excite, such as
 the half car's vertical motion, have no variance); the smoothed covariance follows the RTS
 recursion P_s,k = P_f + J (P_s,k+1 - P_p) Jᵀ back from the end of the record until it settles. A
-step then costs two matrix–vector products, and memory is the means only. NIS_k = νᵀ S⁻¹ ν with the steady innovation covariance S.
+step then costs two matrix–vector products, and memory is the means only. NIS_k = νᵀ S⁻¹ ν with
+the steady innovation covariance S of y and ψ.
 
 A linearised vehicle that is unstable at the speed (above its linear critical speed) has no
 stationary motion to filter about and is refused.
@@ -55,6 +56,7 @@ from inverse.errors import EstimatorError, measured_pair, require_positive
 from inverse.kalman import discretise
 from inverse.kalman_model import SensorBiasWalks
 from inverse.shaping import GERMAN_LOW_A, shaping_filter
+from inverse.steady_state import DiscreteModel, smoothed_std, steady_state
 from inverse.wiener import modelled_noise
 from sim_core.sensor import EXTRA_SENSORS, AxleSensor
 
@@ -70,8 +72,6 @@ Array = NDArray[np.float64]
 #: Smallest noise std the filter models for each extra sensor (a perfect sensor's value is not
 #: trusted beyond the model): 1e-6 rad/s of frame yaw rate, 1e-4 m/s² of lateral acceleration.
 EXTRA_NOISE_FLOORS = {'frame_yaw_rate': 1e-6, 'axlebox_lateral_acceleration': 1e-4}
-_RICCATI_TOL = 1e-12
-_DOUBLING_STEPS = 100
 
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)
@@ -209,16 +209,7 @@ class StateSpaceResult:
     nis: Array
 
 
-@dataclass(frozen=True, slots=True)
-class _Discrete:
-    Phi: Array  # (m, m)
-    Q: Array  # (m, m)
-    H: Array  # (p, m): y, ψ and the extra sensors
-    R: Array  # (p, p)
-    alignment: int  # index of a in z
-
-
-def _discrete_model(params: StateSpaceKalmanParams) -> _Discrete:
+def _discrete_model(params: StateSpaceKalmanParams) -> DiscreteModel:
     vehicle, ds = params.vehicle, params.spacing_m
     A = np.asarray(vehicle.state_matrix, dtype=np.float64)
     b1 = np.asarray(vehicle.lead_input, dtype=np.float64)
@@ -291,78 +282,7 @@ def _discrete_model(params: StateSpaceKalmanParams) -> _Discrete:
             *(std**2 for std in params.extra_noise_std),
         ]
     )
-    return _Discrete(Phi=Phi, Q=0.5 * (Q + Q.T), H=H, R=R, alignment=a_index)
-
-
-@dataclass(frozen=True, slots=True)
-class _Steady:
-    K: Array  # (m, p) gain
-    S_inv: Array  # (2, 2) inverse innovation covariance of y and ψ (the NIS's, 2 dof)
-    J: Array  # (m, m) smoother gain
-    P_f: Array  # (m, m) filtered covariance
-    P_p: Array  # (m, m) predicted covariance
-
-
-def _predicted_covariance(model: _Discrete) -> Array:
-    """Steady predicted covariance P = Φ P (I + Hᵀ R⁻¹ H P)⁻¹ Φᵀ + Q by the structure-preserving
-    doubling algorithm (Chu, Fan & Lin, Linear Algebra Appl. 396, 2005): X = Aᵀ X (I + G X)⁻¹ A + W
-    with A = Φᵀ, G = Hᵀ R⁻¹ H, W = Q; it converges quadratically, in tens of steps where the
-    Riccati recursion needs thousands (the track prior's long correlation length)."""
-    A = model.Phi.T.copy()
-    G = model.H.T @ np.linalg.solve(model.R, model.H)
-    W = model.Q.copy()
-    eye = np.eye(A.shape[0])
-    for _ in range(_DOUBLING_STEPS):
-        M = eye + G @ W
-        A_next = A @ np.linalg.solve(M, A)
-        G_next = G + A @ np.linalg.solve(M, G) @ A.T
-        W_next = W + A.T @ W @ np.linalg.solve(M, A)
-        W_next = 0.5 * (W_next + W_next.T)
-        change = np.max(np.abs(W_next - W)) / max(np.max(np.abs(W_next)), 1e-300)
-        A, G, W = A_next, 0.5 * (G_next + G_next.T), W_next
-        if change < _RICCATI_TOL:
-            break
-    P = W
-    S = model.H @ P @ model.H.T + model.R
-    K = P @ model.H.T @ np.linalg.inv(S)
-    residual = model.Phi @ (P - K @ S @ K.T) @ model.Phi.T + model.Q - P
-    diagonal = np.diag(P)
-    live = diagonal > 0.0
-    if (
-        not np.all(np.isfinite(P))
-        or np.max(np.abs(np.diag(residual))[live] / diagonal[live]) > 1e-6
-    ):
-        raise EstimatorError('the Kalman filter did not converge to a steady state')
-    return P
-
-
-def _steady(model: _Discrete) -> _Steady:
-    """Converged predicted covariance, gains and the smoother gain."""
-    Phi, H, R = model.Phi, model.H, model.R
-    P = _predicted_covariance(model)
-    S = H @ P @ H.T + R
-    K = P @ H.T @ np.linalg.inv(S)
-    P_f = P - K @ S @ K.T
-    J = P_f @ Phi.T @ np.linalg.pinv(P, rcond=1e-13, hermitian=True)
-    S_inv = np.asarray(np.linalg.inv(S[:2, :2]), dtype=np.float64)
-    return _Steady(K=K, S_inv=S_inv, J=J, P_f=P_f, P_p=P)
-
-
-def _smoothed_variance(steady: _Steady, index: int, n: int) -> Array:
-    """Var of state ``index`` (n,) from the RTS covariance recursion run back from the end,
-    P_s,k = P_f + J (P_s,k+1 - P_p) Jᵀ, until it settles (slowly varying states such as the
-    biases settle only over the record, so the recursion runs as long as it changes)."""
-    P_f, P_p, J = steady.P_f, steady.P_p, steady.J
-    variance = np.empty(n)
-    P_s = P_f.copy()
-    variance[-1] = P_s[index, index]
-    for k in range(n - 2, -1, -1):
-        P_s = P_f + J @ (P_s - P_p) @ J.T
-        variance[k] = P_s[index, index]
-        if abs(variance[k] - variance[k + 1]) <= _RICCATI_TOL * variance[k]:
-            variance[:k] = variance[k]
-            break
-    return np.sqrt(np.maximum(variance, 0.0))
+    return DiscreteModel(Phi=Phi, Q=0.5 * (Q + Q.T), H=H, R=R, alignment=a_index)
 
 
 def state_space_smooth(
@@ -389,7 +309,7 @@ def state_space_smooth(
             raise EstimatorError(f'the measured {name} must be finite with shape {y.shape}')
         columns.append(values)
     model = _discrete_model(params)
-    steady = _steady(model)
+    steady = steady_state(model)
     Phi, H, K = model.Phi, model.H, steady.K
     n, m = y.size, Phi.shape[0]
     measured = np.stack(columns, axis=1)
@@ -410,7 +330,7 @@ def state_space_smooth(
         alignment[k] = smoothed[model.alignment]
     return StateSpaceResult(
         alignment_m=alignment,
-        alignment_std_m=_smoothed_variance(steady, model.alignment, n),
+        alignment_std_m=smoothed_std(steady, model.alignment, n),
         filtered_alignment_m=filtered[:, model.alignment].copy(),
         nis=nis,
     )
