@@ -162,3 +162,31 @@ def test_enabling_the_extra_sensors_leaves_the_base_measurement_unchanged() -> N
     assert plain.extra_states is None
     assert plain.extra_measured is None
     assert plain.extra_sensors == ()
+
+
+def test_full_car_sensors_sit_on_the_measuring_wheelset_and_its_bogie() -> None:
+    """Wheelset 3 measures: the gyro is on frame 2, the accelerometer on wheelset 3's axle box
+    (both against central differences of the simulated states)."""
+    from sim_core.full_car import STATE_NAMES as FULL_NAMES
+
+    base = load_scenario(REPO / 'config/cases/dytsi_full_car.yaml')
+    scenario = scenario_from_flat(
+        {
+            **base.flat(),
+            **BOTH,
+            'full_car.measuring_wheelset': 3,
+            'run.distance_m': 40.0,
+            'run.spacing_m': 0.01,
+        }
+    )
+    vehicle = scenario.build_vehicle()
+    record = vehicle.simulate(scenario.run, _Wavy(), scenario.sensor)
+    rows = vehicle.compiled_run(scenario.run, _Wavy()).states[: record.samples]
+    dt = scenario.run.period_ns * 1e-9
+    # the derivative of frame 2's yaw, of wheelset 3's lateral velocity
+    for column, state in ((0, 'frame_2/yaw'), (1, 'wheelset_3/lateral_rate')):
+        difference = _central(rows[:, FULL_NAMES.index(state)], dt)[2000:]
+        true = record.extra_states[1:-1, column][2000:]
+        scale = np.sqrt(np.mean(difference**2))
+        assert scale > 0.0
+        assert np.sqrt(np.mean((true - difference) ** 2)) < 0.015 * scale, state
