@@ -65,6 +65,7 @@ __all__ = [
     'StateSpaceKalmanParams',
     'StateSpaceResult',
     'TrackInputVehicle',
+    'modelled_extra_noise',
     'state_space_smooth',
 ]
 
@@ -72,6 +73,13 @@ Array = NDArray[np.float64]
 #: Smallest noise std the filter models for each extra sensor (a perfect sensor's value is not
 #: trusted beyond the model): 1e-6 rad/s of frame yaw rate, 1e-4 m/s² of lateral acceleration.
 EXTRA_NOISE_FLOORS = {'frame_yaw_rate': 1e-6, 'axlebox_lateral_acceleration': 1e-4}
+
+
+def modelled_extra_noise(sensor: AxleSensor, names: tuple[str, ...]) -> tuple[float, ...]:
+    """The noise std the estimators model for the extra sensors ``names``: the sensor's white
+    noise, raised to :data:`EXTRA_NOISE_FLOORS`."""
+    noise = dict(zip(EXTRA_SENSORS, sensor.extra_noise_std.tolist(), strict=True))
+    return tuple(max(noise[n], EXTRA_NOISE_FLOORS[n]) for n in names)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)
@@ -153,10 +161,9 @@ class StateSpaceKalmanParams:
         :data:`EXTRA_NOISE_FLOORS`)."""
         walks = SensorBiasWalks.from_sensor(sensor, vehicle.speed_m_s)
         lateral_noise_std_m, yaw_noise_std_rad = modelled_noise(sensor)
-        noise = dict(zip(EXTRA_SENSORS, sensor.extra_noise_std.tolist(), strict=True))
         return cls(
             extra_sensors=extra_sensors,
-            extra_noise_std=tuple(max(noise[n], EXTRA_NOISE_FLOORS[n]) for n in extra_sensors),
+            extra_noise_std=modelled_extra_noise(sensor, extra_sensors),
             vehicle=vehicle,
             spacing_m=spacing_m,
             lateral_noise_std_m=lateral_noise_std_m,

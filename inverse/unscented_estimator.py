@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 from inverse.errors import EstimatorError
 from inverse.half_car_lateral import LateralHalfCar
 from inverse.kalman_model import SensorBiasWalks
-from inverse.kalman_state_space import EXTRA_NOISE_FLOORS
+from inverse.kalman_state_space import modelled_extra_noise
 from inverse.registry import EstimatorContext
 from inverse.shaping import GERMAN_HIGH_A, GERMAN_LOW_A
 from inverse.unscented import UnscentedParams, UnscentedResult, unscented_smooth
@@ -82,10 +82,7 @@ def unscented_params(
         ),
         lateral_bias_std_m=walks.lateral_std_m,
         extra_sensors=extra_sensors,
-        extra_noise_std=tuple(
-            max(context.sensor.frame_yaw_rate_noise_std_rad_s, EXTRA_NOISE_FLOORS[name])
-            for name in extra_sensors
-        ),
+        extra_noise_std=modelled_extra_noise(context.sensor, extra_sensors),
     )
 
 

@@ -8,7 +8,8 @@ wheelset's lateral displacement and yaw only), each extra sensor alone added to 
 (named by the sensor) and, with more than one, ``all`` (the method's own estimate) — each
 ``{"sensors": [...], "bands": {"D1": B, "3-8": B}}`` with B the band metrics of DESIGN.md.
 The sensor sets are estimated in the same section windows as the method itself, and pooled over
-the sections like every band.
+the sections like every band; a set the method cannot estimate (its smoother left the contact
+table, say) is ``{"sensors": [...], "unavailable": reason}``.
 """
 
 from typing import Any
@@ -16,6 +17,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from inverse.errors import EstimatorError
 from inverse.metrics import BANDS, BandSums, VerdictRule, band_entry, band_sums
 from vmv.estimators import BatchEstimate, batch_estimate, extra_measured, sensor_users
 from vmv.grid_span import GridSpan
@@ -24,8 +26,8 @@ __all__ = ['ABLATION_BANDS', 'Ablation', 'ablation_entry', 'ablation_sums', 'poo
 
 #: The bands an ablation reports.
 ABLATION_BANDS = {name: BANDS[name] for name in ('D1', '3-8')}
-#: method -> sensor set name -> band -> sums
-Ablation = dict[str, dict[str, dict[str, BandSums]]]
+#: method -> sensor set name -> band -> sums (or why the set could not be estimated)
+Ablation = dict[str, dict[str, dict[str, BandSums] | str]]
 
 
 def _sets(used: tuple[str, ...]) -> dict[str, tuple[str, ...]]:
@@ -57,25 +59,33 @@ def ablation_sums(
             if sensors == used:
                 estimate = results[method]
             else:
-                estimate = batch_estimate(
-                    scenario, method, window.lateral_m, window.yaw_rad, window.vertical_m,
-                    {n: measured[n] for n in sensors},
-                )  # fmt: skip
+                try:
+                    estimate = batch_estimate(
+                        scenario, method, window.lateral_m, window.yaw_rad, window.vertical_m,
+                        {n: measured[n] for n in sensors},
+                    )  # fmt: skip
+                except EstimatorError as error:
+                    out[method][name] = str(error)
+                    continue
             out[method][name] = band_sums(
                 truth, estimate.alignment_m[steady], spacing_m, ABLATION_BANDS
             )
     return out
 
 
-def ablation_entry(scenario: Any, method: str, sums: dict[str, dict[str, BandSums]]) -> Any:
+def ablation_entry(
+    scenario: Any, method: str, sums: dict[str, dict[str, BandSums] | str]
+) -> dict[str, Any]:
     """The report entry ``sensor_ablation`` of one method from its sets' sums."""
     rule = VerdictRule()
     sets = _sets(sensor_users(scenario)[method])
     return {
-        name: {
-            'sensors': list(sets[name]),
-            'bands': {band: band_entry(s, rule) for band, s in bands.items()},
-        }
+        name: {'sensors': list(sets[name])}
+        | (
+            {'unavailable': bands}
+            if isinstance(bands, str)
+            else {'bands': {band: band_entry(s, rule) for band, s in bands.items()}}
+        )
         for name, bands in sums.items()
     }
 
@@ -87,6 +97,11 @@ def pooled_ablation(parts: list[Ablation]) -> Ablation:
         for method, sets in part.items():
             for name, bands in sets.items():
                 into = total.setdefault(method, {}).setdefault(name, {})
+                if isinstance(into, str):
+                    continue  # unavailable in an earlier section
+                if isinstance(bands, str):
+                    total[method][name] = bands
+                    continue
                 for band, sums in bands.items():
                     into[band] = into[band] + sums if band in into else sums
     return total
