@@ -10,11 +10,13 @@ import numpy as np
 import pytest
 
 from bags import Joints, joints_cdr, read_run_bag
+from inverse.metrics import band_sums
 from vmv.cli import main
 from vmv.messages import WHEELSET_JOINTS, step_messages
 from vmv.offline import run_offline
 from vmv.report import build_report, count_losses
 from vmv.scenario import parse_scenario, scenario_from_flat
+from vmv.sensor_ablation import ABLATION_BANDS, ablation_entry, pooled_ablation
 
 REPO = Path(__file__).resolve().parents[2]
 ACCELERATION = {
@@ -125,3 +127,32 @@ def test_the_bag_holds_the_sensor_and_its_report_is_the_offline_one(
         again['estimators']['kalman_full']['alignment']['sensor_ablation']
         == report['estimators']['kalman_full']['alignment']['sensor_ablation']
     )
+
+
+def test_a_sensor_set_unavailable_in_one_section_is_unavailable_pooled() -> None:
+    """Sections' sums add; a set one section could not estimate is reported with its reason."""
+    rng = np.random.default_rng(2)
+    truth, estimate = rng.standard_normal((2, 4000)) * 1e-3
+    first, second = (
+        band_sums(truth[part], estimate[part], 0.25, ABLATION_BANDS)
+        for part in (slice(0, 2000), slice(2000, None))
+    )
+    method = 'kalman_full'
+    pooled = pooled_ablation(
+        [
+            {method: {'base': first, 'axlebox_lateral_acceleration': first}},
+            {method: {'base': second, 'axlebox_lateral_acceleration': 'diverged at s = 12 m'}},
+        ]
+    )
+    base = pooled[method]['base']
+    assert not isinstance(base, str)
+    assert base['D1'].n == 4000
+    assert base['D1'].error_sq == pytest.approx(first['D1'].error_sq + second['D1'].error_sq)
+    scenario = scenario_from_flat({**FLAT, **ACCELERATION})
+    entry = ablation_entry(scenario, method, pooled[method])
+    assert entry['axlebox_lateral_acceleration'] == {
+        'sensors': ['axlebox_lateral_acceleration'],
+        'unavailable': 'diverged at s = 12 m',
+    }
+    assert entry['base']['sensors'] == []
+    assert set(entry['base']['bands']) == {'D1', '3-8'}
