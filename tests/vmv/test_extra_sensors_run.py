@@ -12,7 +12,7 @@ import pytest
 from bags import Joints, joints_cdr, read_run_bag
 from inverse.metrics import band_sums
 from vmv.cli import main
-from vmv.messages import WHEELSET_JOINTS, step_messages
+from vmv.messages import WHEELSET_JOINTS, step_messages, step_records
 from vmv.offline import run_offline
 from vmv.report import build_report, count_losses
 from vmv.scenario import parse_scenario, scenario_from_flat
@@ -80,6 +80,12 @@ def test_a_default_measurement_is_the_wheelset_joints_byte_for_byte() -> None:
         velocities=(float(m[2]), float(m[3]), float(v[1]), float('nan')),
     )
     assert step_messages(record)[1][5] == joints_cdr(extended)
+    # what the simulator node publishes (step_records) is the same, the state noise-free
+    measurement, _, state, _ = step_records(record, 5)
+    assert joints_cdr(measurement) == step_messages(record)[1][5]
+    assert joints_cdr(state) == step_messages(record)[3][5]
+    assert record.extra_states is not None
+    assert state.positions[3] == record.extra_states[5, 1]
 
 
 @pytest.fixture(scope='module')
