@@ -1,7 +1,6 @@
 """report.json and report.md of a run, computed from its bag (live and offline alike)."""
 
 import json
-import math
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
@@ -27,6 +26,7 @@ from vmv.estimators import BatchEstimate, estimator_context, model_description
 from vmv.grid_span import GridSpan, SpanBuffer, section_windows
 from vmv.messages import EXTRA_JOINTS, stop_status
 from vmv.pooling import pooled_estimators
+from vmv.report_markdown import report_markdown, who_stopped
 from vmv.scenario import Scenario
 from vmv.scoring import SectionScore, score_section
 
@@ -36,7 +36,6 @@ __all__ = [
     'extra_of_bag',
     'grid_values',
     'loss_summary',
-    'report_markdown',
     'report_of_spans',
     'run_samples',
     'span_of_bag',
@@ -260,98 +259,6 @@ def _section_summary(score: SectionScore) -> dict[str, Any]:
     }
 
 
-def _who_stopped(reason: str) -> str:
-    """'The run was interrupted' for a Ctrl-C or SIGTERM, else 'The vehicle stopped'."""
-    return 'The run was interrupted' if reason.startswith('interrupted') else 'The vehicle stopped'
-
-
-def _fmt(value: Any, scale: float = 1.0, digits: int = 3) -> str:
-    if value is None:
-        return '—'
-    if isinstance(value, float) and not math.isfinite(value):
-        return str(value)
-    return f'{value * scale:.{digits}g}'
-
-
-def report_markdown(report: dict[str, Any], plots: list[str]) -> str:
-    """The report for people: headline, losses, response, band tables, plots."""
-    lines = [
-        f'# vmv run `{report["scenario"]}`',
-        '',
-        f'{report["distance_m"]:.0f} m at {report["speed_m_s"]:g} m/s, {report["samples"]} samples '
-        f'every {report["spacing_m"]:.4g} m; metrics from s = {report["evaluated_from_m"]:.0f} m.',
-        '',
-        f'Samples dropped {report["dropped"]}, duplicated {report["duplicated"]}, out of order '
-        f'{report["out_of_order"]}'
-        + (
-            ' — **the run has losses**.'
-            if report['dropped'] or report['duplicated'] or report['out_of_order']
-            else ' (clean).'
-        ),
-        '',
-        f'Kinematic (Klingel) wavelength {report["kinematic_wavelength_m"]:.2f} m; linear critical '
-        f'speed {report["critical_speed_m_s"]:.1f} m/s.',
-        '',
-    ]
-    if report.get('sections'):
-        lines += [
-            f'Scored in {len(report["sections"])} sections of about '
-            f"{report['section_m'] / 1e3:g} km: the tables pool all of them, each section's "
-            'figures are in report.json (`sections`), and along_s.png shows the last section.',
-            '',
-        ]
-    if report.get('stopped'):
-        lines += [
-            f'**{_who_stopped(report["stopped"])} before the end of the run** '
-            f'({report["samples"]} of {report["planned_samples"]} samples): {report["stopped"]}.',
-            '',
-        ]
-    response = report['response']
-    if response.get('kind') is not None:
-        ratio = response['period_ratio'] or response['kind']
-        chaos = '' if response['chaos_k'] is None else f', 0-1 test K {response["chaos_k"]:.2f}'
-        lines += [
-            f'Wheelset response to the {response["forcing"]} forcing at {response["wavelength_m"]:g} '
-            f'm ({response["cycles"]} cycles after the transient): {ratio}, gain '
-            f'{response["gain"]:.3f}, phase {math.degrees(response["phase_rad"]):.1f} deg, '
-            f'amplitude {response["amplitude_m"] * 1e3:.3f} mm, offset '
-            f'{response["offset_m"] * 1e3:.3f} mm{chaos}.',
-            '',
-        ]
-    for method, entry in report['estimators'].items():
-        lines += [f'## Estimator `{method}` ({entry["source"]})', '']
-        for channel in ('alignment', 'level'):
-            forcing = entry[channel].get('forcing')
-            if forcing:
-                lines += [
-                    f'{channel.capitalize()} at its forcing wavelength {forcing["wavelength_m"]:g} m: '
-                    f'amplitude ratio {forcing["amplitude_ratio"]:.3f}, phase '
-                    f'{math.degrees(forcing["phase_rad"]):.1f} deg.',
-                    '',
-                ]
-        lines += [
-            '| quantity | band | verdict | RMS error [mm] | NRMSE | correlation | gain | phase [deg] | coherence |',
-            '|---|---|---|---|---|---|---|---|---|',
-        ]
-        for quantity in ('alignment', 'gauge', 'level'):
-            for band, b in entry[quantity]['bands'].items():
-                phase = None if b['phase_rad'] is None else math.degrees(b['phase_rad'])
-                lines.append(
-                    f'| {quantity} | {band} | {b["verdict"]} | {_fmt(b["rms_error_m"], 1e3)} | '
-                    f'{_fmt(b["nrmse"])} | {_fmt(b["correlation"])} | {_fmt(b["gain"])} | '
-                    f'{_fmt(phase, 1.0, 3)} | {_fmt(b["coherence"])} |'
-                )
-        lines += [
-            '',
-            'Gauge is not observable by this method (a symmetric gauge change exerts no '
-            'first-order force on a conical wheelset); it is published as NaN.',
-            '',
-        ]
-    lines += [f'Verdict rule: {report["verdict_rule"]}.', '']
-    lines += [f'![{name}]({name})' for name in plots]
-    return '\n'.join(lines) + '\n'
-
-
 def write_report(
     folder: Path,
     bag: RunBag,
@@ -407,7 +314,7 @@ def write_span_report(
         }
         (folder / 'report.json').write_text(json.dumps(summary, indent=2) + '\n')
         (folder / 'report.md').write_text(
-            f'# vmv run `{scenario.name}`\n\n**{_who_stopped(stopped)} before the '
+            f'# vmv run `{scenario.name}`\n\n**{who_stopped(stopped)} before the '
             f'run could be scored** ({samples} of {scenario.run.samples} samples): {stopped}.\n'
         )
         raise

@@ -43,7 +43,6 @@ from inverse.trust import (
     window_slices,
 )
 from inverse.wiener import modelled_noise
-from sim_core.response import classify_response
 from vmv.estimators import (
     BatchEstimate,
     alignment_response,
@@ -52,6 +51,7 @@ from vmv.estimators import (
     extra_measured,
     nis_health,
 )
+from vmv.forced_response import forced_response
 from vmv.grid_span import GridSpan, Section
 from vmv.scenario import Scenario
 from vmv.sensor_ablation import Ablation, ablation_entry, ablation_sums
@@ -60,7 +60,6 @@ __all__ = [
     'CHANNELS',
     'REFERENCE_METHOD',
     'SectionScore',
-    'forced_response',
     'score_section',
     'steady_part',
     'trust_windows',
@@ -86,59 +85,6 @@ def _whole_cycles(s_m: NDArray[np.float64], wavelength_m: float | None) -> NDArr
     keep = np.zeros(s_m.size, dtype=bool)
     keep[s_m.size - samples :] = True
     return keep
-
-
-def forced_response(
-    forcing: tuple[str, float, float] | None,
-    wheelset: NDArray[np.float64],
-    alignment: NDArray[np.float64],
-    left: NDArray[np.float64],
-    spacing_m: float,
-) -> dict[str, Any]:
-    """The leading wheelset's response to a sinusoidal forcing (sim_core.response), after the
-    transient: relative to the centreline for an alignment, to the left rail for a gauge forcing
-    (seed 002's convention); null fields without a sinusoidal forcing or with too short a record.
-    """
-    empty: dict[str, Any] = {
-        'period_ratio': None,
-        'gain': None,
-        'phase_rad': None,
-        'chaotic': False,
-        'kind': None,
-    }
-    if forcing is None:
-        return empty
-    kind, wavelength, _ = forcing
-    cycles = math.floor((wheelset.size - 1) * spacing_m / wavelength)
-    description = {'forcing': kind, 'wavelength_m': wavelength, 'cycles': cycles}
-    if cycles < 2:
-        return empty | description | {'note': 'fewer than 2 forcing cycles after the transient'}
-    result = classify_response(
-        wheelset,
-        alignment if kind == 'alignment' else left,
-        spacing_m=spacing_m,
-        forcing_wavelength_m=wavelength,
-        rng=np.random.default_rng(0),
-        reference=alignment,
-        max_periods=min(_MAX_PERIODS, cycles // 2),
-    )
-    return description | {
-        'kind': result.kind,
-        'period_ratio': result.period_ratio,
-        'forcing_periods': result.forcing_periods,
-        'oscillations': result.oscillations,
-        'gain': result.gain,
-        'phase_rad': result.phase_rad,
-        'amplitude_m': result.amplitude_m,
-        'offset_m': result.offset_m,
-        'chaos_k': None if math.isnan(result.chaos_k) else result.chaos_k,
-        'chaotic': result.chaotic,
-        'periodicity_error': result.periodicity_error,
-    }
-
-
-#: Longest repetition of the motion looked for, in forcing periods (seed 002 reports up to 8:3).
-_MAX_PERIODS = 12
 
 
 def _forcing(scenario: Scenario) -> tuple[str, float, float] | None:

@@ -117,6 +117,9 @@ def test_the_report_scores_each_sensor_set_and_the_base_is_the_run_without_them(
     assert 'sensor_ablation' not in plain['estimators']['kalman_full']['alignment']
     on_disk = json.loads((folder / 'report.json').read_text())['estimators']['kalman_full']
     assert on_disk['alignment']['sensor_ablation'] == ablation
+    markdown = (folder / 'report.md').read_text()
+    nrmse = ablation['base']['bands']['D1']['nrmse']
+    assert f'| lateral displacement and yaw only (base) | {nrmse:.3g} |' in markdown
 
 
 def test_the_bag_holds_the_sensor_and_its_report_is_the_offline_one(

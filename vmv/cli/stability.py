@@ -29,8 +29,8 @@ import numpy as np
 from sim_core.errors import ParameterError, SimulationError
 from sim_core.stability import analyse_stability
 from vmv.errors import ScenarioError
+from vmv.forced_response import forced_response
 from vmv.scenario import Scenario, load_scenario, scenario_from_flat
-from vmv.scoring import forced_response
 from vmv.shipped import case_argument, key_value
 
 __all__ = ['add_parsers', 'load_vehicle_case']
