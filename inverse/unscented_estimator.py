@@ -27,6 +27,7 @@ from numpy.typing import NDArray
 from inverse.errors import EstimatorError
 from inverse.half_car_lateral import LateralHalfCar
 from inverse.kalman_model import SensorBiasWalks
+from inverse.kalman_state_space import modelled_extra_noise
 from inverse.registry import EstimatorContext
 from inverse.shaping import GERMAN_HIGH_A, GERMAN_LOW_A
 from inverse.unscented import UnscentedParams, UnscentedResult, unscented_smooth
@@ -37,9 +38,13 @@ from sim_core.vehicles.half_car import HalfCarLinearisation
 __all__ = ['unscented_estimate', 'unscented_lag_estimator', 'unscented_params']
 
 
-def unscented_params(context: EstimatorContext, method: str = 'unscented_rts') -> UnscentedParams:
-    """The smoother's parameters for ``context``; EstimatorError (naming ``method``) for what it
-    cannot represent."""
+def unscented_params(
+    context: EstimatorContext,
+    method: str = 'unscented_rts',
+    extra_sensors: tuple[str, ...] = (),
+) -> UnscentedParams:
+    """The smoother's parameters for ``context`` (with the extra sensors ``extra_sensors``, the
+    frame yaw rate at most); EstimatorError (naming ``method``) for what it cannot represent."""
     if not isinstance(context.vehicle, HalfCarLinearisation):
         raise EstimatorError(
             f'{method} models the half car on its contact table (vehicle_model half_car '
@@ -79,14 +84,23 @@ def unscented_params(context: EstimatorContext, method: str = 'unscented_rts') -
             walks.lateral_walk_m_per_sqrt_m if walks.lateral_drifts else None
         ),
         lateral_bias_std_m=walks.lateral_std_m,
+        extra_sensors=extra_sensors,
+        extra_noise_std=modelled_extra_noise(context.sensor, extra_sensors),
     )
 
 
 def unscented_estimate(
-    context: EstimatorContext, lateral_m: NDArray[np.float64], yaw_rad: NDArray[np.float64]
+    context: EstimatorContext,
+    lateral_m: NDArray[np.float64],
+    yaw_rad: NDArray[np.float64],
+    frame_yaw_rate_rad_s: NDArray[np.float64] | None = None,
 ) -> UnscentedResult:
-    """The smoothed estimate of the whole record; EstimatorError if it diverged."""
-    result = unscented_smooth(unscented_params(context), lateral_m, yaw_rad)
+    """The smoothed estimate of the whole record (with the measured frame yaw rate if given);
+    EstimatorError if it diverged."""
+    sensors = () if frame_yaw_rate_rad_s is None else ('frame_yaw_rate',)
+    result = unscented_smooth(
+        unscented_params(context, extra_sensors=sensors), lateral_m, yaw_rad, frame_yaw_rate_rad_s
+    )
     if result.stop_reason:
         raise EstimatorError(
             f'unscented_rts stopped at s = {result.stop_s_m:.1f} m of the record: '

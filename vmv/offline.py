@@ -237,6 +237,7 @@ class _ChunkedRun:
             published=estimates.batch()
             if self.estimator is not None and not self.stopped
             else None,
+            extra=record.extra_measured,
         )
 
     def losses(self, spans: Iterator[GridSpan]) -> Callable[[], dict[str, LossReport]]:

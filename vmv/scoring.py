@@ -43,22 +43,24 @@ from inverse.trust import (
     window_slices,
 )
 from inverse.wiener import modelled_noise
-from sim_core.analysis.response import classify_response
 from vmv.estimators import (
     BatchEstimate,
     alignment_response,
     batch_estimate,
+    estimator_names,
+    extra_measured,
     nis_health,
     scored_names,
 )
+from vmv.forced_response import forced_response
 from vmv.grid_span import GridSpan, Section
 from vmv.scenario import Scenario
+from vmv.sensor_ablation import Ablation, ablation_entry, ablation_sums
 
 __all__ = [
     'CHANNELS',
     'REFERENCE_METHOD',
     'SectionScore',
-    'forced_response',
     'score_section',
     'steady_part',
     'trust_windows',
@@ -84,59 +86,6 @@ def _whole_cycles(s_m: NDArray[np.float64], wavelength_m: float | None) -> NDArr
     keep = np.zeros(s_m.size, dtype=bool)
     keep[s_m.size - samples :] = True
     return keep
-
-
-def forced_response(
-    forcing: tuple[str, float, float] | None,
-    wheelset: NDArray[np.float64],
-    alignment: NDArray[np.float64],
-    left: NDArray[np.float64],
-    spacing_m: float,
-) -> dict[str, Any]:
-    """The leading wheelset's response to a sinusoidal forcing (sim_core.analysis.response), after the
-    transient: relative to the centreline for an alignment, to the left rail for a gauge forcing
-    (seed 002's convention); null fields without a sinusoidal forcing or with too short a record.
-    """
-    empty: dict[str, Any] = {
-        'period_ratio': None,
-        'gain': None,
-        'phase_rad': None,
-        'chaotic': False,
-        'kind': None,
-    }
-    if forcing is None:
-        return empty
-    kind, wavelength, _ = forcing
-    cycles = math.floor((wheelset.size - 1) * spacing_m / wavelength)
-    description = {'forcing': kind, 'wavelength_m': wavelength, 'cycles': cycles}
-    if cycles < 2:
-        return empty | description | {'note': 'fewer than 2 forcing cycles after the transient'}
-    result = classify_response(
-        wheelset,
-        alignment if kind == 'alignment' else left,
-        spacing_m=spacing_m,
-        forcing_wavelength_m=wavelength,
-        rng=np.random.default_rng(0),
-        reference=alignment,
-        max_periods=min(_MAX_PERIODS, cycles // 2),
-    )
-    return description | {
-        'kind': result.kind,
-        'period_ratio': result.period_ratio,
-        'forcing_periods': result.forcing_periods,
-        'oscillations': result.oscillations,
-        'gain': result.gain,
-        'phase_rad': result.phase_rad,
-        'amplitude_m': result.amplitude_m,
-        'offset_m': result.offset_m,
-        'chaos_k': None if math.isnan(result.chaos_k) else result.chaos_k,
-        'chaotic': result.chaotic,
-        'periodicity_error': result.periodicity_error,
-    }
-
-
-#: Longest repetition of the motion looked for, in forcing periods (seed 002 reports up to 8:3).
-_MAX_PERIODS = 12
 
 
 def _forcing(scenario: Scenario) -> tuple[str, float, float] | None:
@@ -287,6 +236,8 @@ class SectionScore:
     nis: dict[str, NDArray[np.float64]] = field(default_factory=dict)
     #: (method, channel) -> (Σ w X_estimate, Σ w X_truth) at the forcing wavelength
     forcing: dict[tuple[str, str], tuple[complex, complex]] = field(default_factory=dict)
+    #: the extra sensors' ablation (vmv/sensor_ablation.py)
+    ablation: Ablation = field(default_factory=dict)
 
 
 def score_section(scenario: Scenario, window: GridSpan, section: Section) -> SectionScore:
@@ -330,8 +281,9 @@ def score_section(scenario: Scenario, window: GridSpan, section: Section) -> Sec
             source = f'recomputed from {MEASUREMENT.name}'
             try:
                 result = batch_estimate(
-                    scenario, method, window.lateral_m, window.yaw_rad, window.vertical_m
-                )
+                    scenario, method, window.lateral_m, window.yaw_rad, window.vertical_m,
+                    extra_measured(scenario, window.extra),
+                )  # fmt: skip
             except EstimatorError as error:  # this method cannot model this run: say so
                 entry: dict[str, Any] = {'source': source, 'unavailable': str(error)}
                 for channel in CHANNELS:
@@ -405,6 +357,14 @@ def score_section(scenario: Scenario, window: GridSpan, section: Section) -> Sec
         score.estimators[method]['alignment']['windows'] = entries
     for entry in score.estimators.values():
         entry['alignment'].setdefault('windows', [])
+    keep = cycles['alignment']
+    score.ablation = ablation_sums(
+        scenario, window, results, np.flatnonzero(steady)[keep], alignment[keep], spacing
+    )
+    for method, ablated in score.ablation.items():
+        score.estimators[method]['alignment']['sensor_ablation'] = ablation_entry(
+            scenario, method, ablated
+        )
     score.response = forced_response(
         forcing, window.state_lateral_m[steady], alignment, window.left_m[steady], spacing
     )
