@@ -1,16 +1,16 @@
 """Fold-speed sensitivity: linear and nonlinear critical speeds of the half car and the full car
 against the parameters seed 002 does not publish, and against the contact table.
 
-Each row changes one thing from the vehicle's defaults (:class:`~sim_core.half_car.HalfCarParams`:
-the seed-002 half car, G = 8.1e10 Pa; :class:`~sim_core.full_car.FullCarParams`: DYTSI's full
+Each row changes one thing from the vehicle's defaults (:class:`~sim_core.bogie.half_car.HalfCarParams`:
+the seed-002 half car, G = 8.1e10 Pa; :class:`~sim_core.bogie.full_car.FullCarParams`: DYTSI's full
 car, G = 1.44e11 Pa) on DTU's RSGEO 1:40 table: the friction coefficient, the secondary yaw
 stiffness and damping, the car-body mass and roll inertia, the wheelset mass, the shear modulus
 (textbook against DYTSI's), the creep law (Polach: the half car only, the compiled full car has
 Shen–Hedrick–Elkins only) and the contact (S1002 on 60E1 at 1:40 from the project's profiles).
 A third column is the half car that corresponds to the full car
-(:attr:`~sim_core.full_car.FullCarParams.half_car_params`: same bogie, half the car body, DYTSI's
+(:attr:`~sim_core.bogie.full_car.FullCarParams.half_car_params`: same bogie, half the car body, DYTSI's
 G), which isolates what the second bogie and the car's yaw and pitch add. Critical speeds from
-:func:`sim_core.stability.analyse_stability` (eigenvalue scan, then the ramp-down and the
+:func:`sim_core.bogie.stability.analyse_stability` (eigenvalue scan, then the ramp-down and the
 constant-speed holds of the fold). A markdown table goes to stdout; with --json the last line is
 one JSON object.
 """
@@ -24,18 +24,18 @@ from typing import Any
 
 import numpy as np
 
-from sim_core.contact.geometry import build_contact_geometry
-from sim_core.contact.profiles import rail_60e1, wheel_s1002
-from sim_core.contact.table import load_rsgeo_table
-from sim_core.full_car import FullCarModel, FullCarParams
-from sim_core.half_car import (
+from sim_core.bogie.full_car import FullCarModel, FullCarParams
+from sim_core.bogie.half_car import (
     HalfCarContact,
     HalfCarModel,
     HalfCarParams,
     contact_from_geometry,
     contact_from_rsgeo,
 )
-from sim_core.stability import analyse_stability
+from sim_core.bogie.stability import analyse_stability
+from sim_core.contact.geometry import build_contact_geometry
+from sim_core.contact.profiles import rail_60e1, wheel_s1002
+from sim_core.contact.table import load_rsgeo_table
 
 _TABLE = Path(__file__).resolve().parents[1] / 'data' / 'dtu-rsgeo' / 'RSGEO_1o40.dat'
 _TEXTBOOK_G = 8.1e10

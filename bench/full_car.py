@@ -1,6 +1,6 @@
 """Benchmark and peer comparison: the full car (DYTSI's Cooperrider case) beside DTU's DYTSI.
 
-Speed: the compiled run (:func:`sim_core.full_car_fast.simulate_fast`) of DYTSI's shipped
+Speed: the compiled run (:func:`sim_core.bogie.full_car_fast.simulate_fast`) of DYTSI's shipped
 transient at ``--speed-m-s`` on a sinusoidal centreline (2 mm, 20 m) over ``--distance-m``, best of
 ``--repeat``; ``sim_s_per_wall_s`` (goal >= 200) and ``sim_s_per_cpu_s`` (process CPU time: the
 fairer figure on a shared machine), and the largest lateral difference from the solve_ivp
@@ -8,12 +8,12 @@ reference over ``--reference-distance-m``.
 
 Comparison (``--compare``): DYTSI's numbers are read from tests/sim_core/dytsi_full_car.json (a
 peer's output, with the commands that produced it); the project's column is computed here with
-the same protocols and measures (:mod:`sim_core.full_car_peer`, :mod:`sim_core.analysis.oscillation`), for
+the same protocols and measures (:mod:`sim_core.bogie.full_car_peer`, :mod:`sim_core.analysis.oscillation`), for
 the project's model ('ours') and for it with DYTSI's wheelset moments and car pitch inertia
-('ours, DYTSI moments', :class:`~sim_core.full_car.FullCarParams` ``dytsi_wheelset_moments``).
+('ours, DYTSI moments', :class:`~sim_core.bogie.full_car.FullCarParams` ``dytsi_wheelset_moments``).
 The fold is the lowest speed of DYTSI's stepped ramp (2 m/s steps, 6 s holds) at which the
 leading wheelset still hunts, and, for the project, also the ramp-and-hold fold of
-:func:`sim_core.stability.analyse_stability`. A markdown table goes to stdout.
+:func:`sim_core.bogie.stability.analyse_stability`. A markdown table goes to stdout.
 """
 
 import argparse
@@ -24,12 +24,12 @@ from pathlib import Path
 
 import numpy as np
 
+from sim_core.bogie.full_car import FullCarModel, FullCarParams, simulate_reference
+from sim_core.bogie.full_car_fast import _integrate, simulate_fast, warm_up
+from sim_core.bogie.full_car_peer import shipped_state, stepped_branch, transient
+from sim_core.bogie.half_car import contact_from_rsgeo
+from sim_core.bogie.stability import analyse_stability, linear_critical_speed
 from sim_core.contact.table import load_rsgeo_table
-from sim_core.full_car import FullCarModel, FullCarParams, simulate_reference
-from sim_core.full_car_fast import _integrate, simulate_fast, warm_up
-from sim_core.full_car_peer import shipped_state, stepped_branch, transient
-from sim_core.half_car import contact_from_rsgeo
-from sim_core.stability import analyse_stability, linear_critical_speed
 from sim_core.track.sinusoidal import SinusoidalTrack
 
 _ROOT = Path(__file__).resolve().parents[1]

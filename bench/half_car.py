@@ -1,11 +1,11 @@
 """Benchmark: the seed-002 half car at 30 m/s on a sinusoidal centreline, compiled vs reference.
 
-The compiled run (:func:`sim_core.half_car_fast.simulate_fast`, ``--method``, at its default
+The compiled run (:func:`sim_core.bogie.half_car_fast.simulate_fast`, ``--method``, at its default
 tolerances unless ``--rtol`` / ``--atol`` / ``--atol-rate`` are given) covers ``--distance-m``
 (best of ``--repeat`` runs, after a warm-up that compiles the loop or loads it from numba's
 cache, reported separately as ``warm_up_s``); the solve_ivp reference
-(:func:`sim_core.half_car.simulate_reference`, rtol 1e-6, atol 1e-9 on positions and 1e-6 on
-rates: :func:`sim_core.half_car.state_atol`) runs the first ``--reference-distance-m`` (300 m:
+(:func:`sim_core.bogie.half_car.simulate_reference`, rtol 1e-6, atol 1e-9 on positions and 1e-6 on
+rates: :func:`sim_core.bogie.half_car.state_atol`) runs the first ``--reference-distance-m`` (300 m:
 10 s, the issue's stretch). Figures: ``sim_s_per_wall_s`` (simulated seconds per wall second of
 the compiled run; issue 17 asks for >= 1000), ``ratio_to_reference`` (its speed over the
 reference's, per simulated second), ``max_lateral_difference_m`` between the two on the
@@ -23,9 +23,8 @@ from typing import Any
 
 import numpy as np
 
-from sim_core import half_car_loops
-from sim_core.contact.table import load_rsgeo_table
-from sim_core.half_car import (
+from sim_core.bogie import half_car_loops
+from sim_core.bogie.half_car import (
     HalfCarModel,
     HalfCarParams,
     contact_from_rsgeo,
@@ -33,7 +32,8 @@ from sim_core.half_car import (
     state_atol,
     static_equilibrium,
 )
-from sim_core.half_car_fast import METHODS, _integrate, simulate_fast, warm_up
+from sim_core.bogie.half_car_fast import METHODS, _integrate, simulate_fast, warm_up
+from sim_core.contact.table import load_rsgeo_table
 from sim_core.track.sinusoidal import SinusoidalTrack
 
 _TABLE = Path(__file__).resolve().parents[1] / 'data' / 'dtu-rsgeo' / 'RSGEO_1o40.dat'

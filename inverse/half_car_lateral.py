@@ -1,7 +1,7 @@
 """Reduced nonlinear lateral model of the half car: the estimator's vehicle for the unscented
 smoother (:mod:`inverse.unscented`).
 
-The simulator's half car (:mod:`sim_core.half_car`) has 30 states and a stiff Hertz vertical
+The simulator's half car (:mod:`sim_core.bogie.half_car`) has 30 states and a stiff Hertz vertical
 contact (266 Hz); an estimator that carries dozens of copies of the vehicle needs fewer and
 slower ones. This model keeps the lateral and yaw motion and its nonlinearity — the contact
 table looked up at the wheelset's displacement relative to the track, the creep law and its
@@ -19,7 +19,7 @@ saturation — and makes the vertical contact quasi-static:
 * spin quasi-static: Ω makes the longitudinal Kalker forces' moment about the axle vanish,
   Ω = Σ r k (V + ψ ẏ ∓ a ψ̇) / Σ r² k with k = G a b C₁₁ (the spin mode's time constant is
   below 1 ms);
-* creepages and forces as :func:`sim_core.half_car.wheel_forces` with φ = ż = φ̇ = 0, saturated
+* creepages and forces as :func:`sim_core.bogie.half_car.wheel_forces` with φ = ż = φ̇ = 0, saturated
   by Shen–Hedrick–Elkins (the Polach law is not modelled and is refused by the estimator).
 
 Its error against the simulator, started from the simulator's own states on the German-low S1002
@@ -43,10 +43,10 @@ __all__ = ['LATERAL_DOFS', 'N_LATERAL_STATE', 'LateralHalfCar', 'lateral_rhs', '
 
 Array = NDArray[np.float64]
 
-#: The half car's degrees of freedom (sim_core.half_car.DOF_NAMES indices) this model keeps.
+#: The half car's degrees of freedom (sim_core.bogie.half_car.DOF_NAMES indices) this model keeps.
 LATERAL_DOFS = (0, 3, 4, 7, 8, 10, 11, 12, 13)
 N_LATERAL_STATE = 2 * len(LATERAL_DOFS)
-# contact table columns (sim_core.half_car.CONTACT_COLUMNS)
+# contact table columns (sim_core.bogie.half_car.CONTACT_COLUMNS)
 _R, _ARM, _N0, _A0, _B0, _C11, _C22, _C23, _COSD, _SIND = 0, 2, 5, 7, 8, 9, 10, 11, 12, 13
 _FLAGS = {'nsz', 'arcp', 'contract', 'afn', 'reassoc'}
 
@@ -70,7 +70,7 @@ class LateralHalfCar:
 
     @classmethod
     def from_half_car(cls, model: object, speed_m_s: float) -> 'LateralHalfCar':
-        """The reduced model of a :class:`sim_core.half_car.HalfCarModel` at ``speed_m_s``."""
+        """The reduced model of a :class:`sim_core.bogie.half_car.HalfCarModel` at ``speed_m_s``."""
         p = model.params  # type: ignore[attr-defined]
         contact = model.contact  # type: ignore[attr-defined]
         if p.creep_law != 'shen_hedrick_elkins':

@@ -5,7 +5,7 @@ State (s the distance of the leading wheelset, ' = d/ds = (1/v) d/dt)::
     z = [y, ψ, y', ψ', a, a', b_ψ, b_y, γ]    (b_ψ with ``estimate_yaw_bias``, b_y with
                                               ``estimate_lateral_bias``, γ with ``estimate_conicity``)
 
-y, ψ the wheelset's lateral displacement and yaw (``sim_core.linear_wheelset`` with its rates
+y, ψ the wheelset's lateral displacement and yaw (``sim_core.wheelset.linear`` with its rates
 converted to the distance domain: x_s = T x, T = diag(1, 1, 1/v, 1/v), so F_w = T A T⁻¹/v and
 b_w = T B/v), a the track alignment driven by the German shaping filter of ``inverse.shaping``,
 b_ψ and b_y the biases (drifts) of the yaw and lateral sensors and γ the equivalent conicity,

@@ -40,8 +40,8 @@ from dataclasses import dataclass
 from inverse.errors import EstimatorError, require_positive
 from inverse.shaping import GERMAN_LOW_A
 from inverse.wiener import modelled_noise
-from sim_core.linear_wheelset import LinearWheelset
 from sim_core.sensor import AxleSensor
+from sim_core.wheelset.linear import LinearWheelset
 
 __all__ = ['KalmanParams', 'SensorBiasWalks', 'drift_walk']
 

@@ -2,7 +2,7 @@
 
 The vehicle is any linear time-invariant model with the track alignment as input, in time
 (:class:`TrackInputVehicle`): the linear wheelset (4 states), or the half car linearised about
-its equilibrium (30 states, :func:`sim_core.half_car_linear.linearise_track_input`), whose
+its equilibrium (30 states, :func:`sim_core.bogie.half_car_linear.linearise_track_input`), whose
 trailing wheelset meets the track a wheelbase L later::
 
     ẋ = A x + b₁ a(s) + b₂ a(s - L),      s = V t,

@@ -30,7 +30,7 @@ over the samples seen so far.
 
 Vertically both methods take the longitudinal level as the low-passed vertical displacement of
 the axle: the wheel stays on the rail far below the ≈ 266 Hz contact resonance, so z_r ≈ z_w
-(sim_core/vertical_wheelset.py) — the measurement principle of axle-box track recording.
+(sim_core/wheelset/vertical.py) — the measurement principle of axle-box track recording.
 """
 
 import math

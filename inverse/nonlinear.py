@@ -60,7 +60,7 @@ from inverse.nonlinear_window import (
     positive_number,
     sinusoid_fit,
 )
-from sim_core.half_car import STATE_NAMES, HalfCarModel, static_equilibrium
+from sim_core.bogie.half_car import STATE_NAMES, HalfCarModel, static_equilibrium
 from sim_core.track.sinusoidal import SinusoidalTrack
 
 __all__ = ['FAILED_RESIDUAL', 'InversionOptions', 'WindowProblem', 'invert_window']
@@ -203,7 +203,7 @@ class WindowProblem:
 
     def simulate(self, params_m: ArrayLike) -> tuple[Array, Array, bool]:
         """Simulated (y, ψ) over the window, NaN where the run did not reach; completed flag."""
-        from sim_core.half_car_fast import simulate_fast  # numba only when it is needed
+        from sim_core.bogie.half_car_fast import simulate_fast  # numba only when it is needed
 
         m = self.measurement
         n = self._n

@@ -2,14 +2,14 @@
 
 At the run's speed v the vehicle maps the track alignment a(s) to the measured wheelset's lateral
 displacement and yaw through the transfer functions of wavenumber Ω [rad/m] (distance domain,
-ω = vΩ). For the linear wheelset (``sim_core.linear_wheelset``)
+ω = vΩ). For the linear wheelset (``sim_core.wheelset.linear``)
 
     H(Ω) = [H_y, H_ψ] = rows 0, 1 of (iωI - A)⁻¹ B;
 
 any other linear model is given as a :class:`LinearVehicleModel`, an object whose
 ``alignment_response(v, Ω)`` returns [H_y, H_ψ] — for the half car of seed 002
-:class:`sim_core.half_car_linear.HalfCarResponse`, the half car linearised at its static
-equilibrium with the trailing wheelset's delayed input (sim_core/half_car_linear.py).
+:class:`sim_core.bogie.half_car_linear.HalfCarResponse`, the half car linearised at its static
+equilibrium with the trailing wheelset's delayed input (sim_core/bogie/half_car_linear.py).
 
 With independent white sensor noise of variance σ_c² on channel c and the alignment a stationary
 process whose (per-sample normalised) periodogram density is P_a(Ω), the linear minimum-variance
@@ -50,8 +50,8 @@ from scipy.fft import irfft, next_fast_len, rfft, rfftfreq
 from inverse.errors import EstimatorError, require_positive
 from inverse.fir import LowPassDesign, apply_centred
 from inverse.shaping import GERMAN_LOW_A, german_alignment_psd
-from sim_core.linear_wheelset import LinearWheelset
 from sim_core.sensor import AxleSensor
+from sim_core.wheelset.linear import LinearWheelset
 
 __all__ = [
     'NOISE_FLOOR_M',
@@ -97,7 +97,7 @@ class LinearVehicleModel(Protocol):
 class WienerParams:
     """The Wiener estimator's model of the run: vehicle, speed, grid, sensor noise and prior.
 
-    ``vehicle`` is a :class:`~sim_core.linear_wheelset.LinearWheelset` or any
+    ``vehicle`` is a :class:`~sim_core.wheelset.linear.LinearWheelset` or any
     :class:`LinearVehicleModel`.
     """
 

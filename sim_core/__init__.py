@@ -2,8 +2,6 @@
 
 from sim_core.analysis.response import ResponseClass, classify_response, zero_one_test
 from sim_core.errors import ParameterError, SimulationError
-from sim_core.linear_wheelset import STATE_NAMES, LinearWheelset
-from sim_core.nonlinear_wheelset import NonlinearWheelset, NonlinearWheelsetParams
 from sim_core.rim.corrugation import (
     SinusoidalCorrugation,
     elastic_wheel_response,
@@ -17,7 +15,9 @@ from sim_core.rim.waves import critical_phase_velocity_m_s, dispersion
 from sim_core.run import RunParams, RunRecord, VehicleHealth, simulate_run, simulate_run_chunks
 from sim_core.sensor import AxleSensor
 from sim_core.track.sinusoidal import RailGeometry, SinusoidalTrack
-from sim_core.vertical_wheelset import VerticalWheelset
+from sim_core.wheelset.linear import STATE_NAMES, LinearWheelset
+from sim_core.wheelset.nonlinear import NonlinearWheelset, NonlinearWheelsetParams
+from sim_core.wheelset.vertical import VerticalWheelset
 
 __all__ = [
     'STATE_NAMES',

@@ -16,12 +16,12 @@ from numpy.typing import NDArray
 
 from sim_core.errors import ParameterError
 from sim_core.integrate.lti import FirstOrderHold
-from sim_core.linear_wheelset import LinearWheelset
 from sim_core.sensor import AxleSensor
 from sim_core.sensor_stream import SensorStream
 from sim_core.track.sinusoidal import RailGeometry, TrackModel
 from sim_core.validate import finite, positive
-from sim_core.vertical_wheelset import VerticalWheelset
+from sim_core.wheelset.linear import LinearWheelset
+from sim_core.wheelset.vertical import VerticalWheelset
 
 __all__ = [
     'STANDARD_FLANGE_ANGLE_RAD',

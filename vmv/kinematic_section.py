@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from sim_core.contact.geometry import TrackDimensions, WheelsetDimensions
 from sim_core.contact.profile_files import load_profile
 from sim_core.errors import ContactError, ParameterError, ProfileError
-from sim_core.kinematic_wheelset import KinematicWheelset, ProfileSide, SideGeometry, ToroidalSide
+from sim_core.wheelset.kinematic import KinematicWheelset, ProfileSide, SideGeometry, ToroidalSide
 from vmv.errors import ScenarioError
 
 __all__ = ['KinematicSection']

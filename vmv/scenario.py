@@ -26,8 +26,8 @@ from sim_core import (
     SinusoidalTrack,
     VerticalWheelset,
 )
-from sim_core.full_car import FullCarParams
-from sim_core.half_car import HalfCarParams
+from sim_core.bogie.full_car import FullCarParams
+from sim_core.bogie.half_car import HalfCarParams
 from sim_core.track.random_track import RandomTrack
 from sim_core.track.sinusoidal import TrackModel
 from sim_core.vehicles import VehicleModel, run_chunks, vehicle_kind, vehicle_names
@@ -97,7 +97,7 @@ class EstimatorSection:
 @dataclass(frozen=True, slots=True, kw_only=True)
 class StabilitySection:
     """`vmv stability`: the eigenvalue scan for the Hopf point and the ramp down the hunting
-    branch for the fold (sim_core/stability.py)."""
+    branch for the fold (sim_core/bogie/stability.py)."""
 
     scan_first_m_s: float = 10.0
     scan_last_m_s: float = 250.0
@@ -120,7 +120,7 @@ class StabilitySection:
             )
 
 
-#: The vertical wheelset's own defaults (one definition, sim_core/vertical_wheelset.py).
+#: The vertical wheelset's own defaults (one definition, sim_core/wheelset/vertical.py).
 _VERTICAL_DEFAULTS: dict[str, float] = {
     f.name: f.default for f in dataclasses.fields(VerticalWheelset) if isinstance(f.default, float)
 }

@@ -9,7 +9,7 @@ each side; "per bogie side" one of the two secondary elements of a bogie, one ea
 __all__ = ['DESCRIPTIONS']
 
 #: Keys of the half car's and the full car's sections that mean the same in both (the bogie, its
-#: suspension and the wheel–rail contact; sim_core/full_car.py). The body keys differ.
+#: suspension and the wheel–rail contact; sim_core/bogie/full_car.py). The body keys differ.
 _BOGIE = {
     'wheelset_mass_kg': 'mass of each wheelset [kg]',
     'wheelset_roll_inertia_kg_m2': 'roll moment of inertia of each wheelset about its centre '

@@ -1,6 +1,6 @@
 """Wheel and rail of one side of a wheelset about its central contact point (seed 000 §2.1).
 
-The kinematic wheelset of :mod:`sim_core.kinematic_wheelset` sees each side through
+The kinematic wheelset of :mod:`sim_core.wheelset.kinematic` sees each side through
 :class:`SideGeometry`: the wheel radius r(u) and rail height h(q) with two derivatives, in
 outward coordinates u (wheel) and q (rail) from the central contact point, r(0) = r0,
 r'(0) = -tan α, h(0) = 0, h'(0) = tan α. :class:`ToroidalSide` is the analytic toroidal wheel on a

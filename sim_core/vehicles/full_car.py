@@ -1,11 +1,11 @@
 """The full car as a vehicle of a run (``vehicle_model: full_car``).
 
-DYTSI's full car (sim_core/full_car.py: car body, two Cooperrider bogies, four wheelsets) runs
+DYTSI's full car (sim_core/bogie/full_car.py: car body, two Cooperrider bogies, four wheelsets) runs
 compiled over the track on the contact of a RSGEO table (or S1002 on 60E1 at 1:40). The axle sensor
 sits on wheelset ``measuring_wheelset`` (1 … 4, leading first): the run is placed so that this
 wheelset is at s on the grid, and its lateral displacement, yaw and vertical displacement become
 the run's states; health comes from its wheels. The estimators' model is the half car that
-corresponds to the full car (:attr:`~sim_core.full_car.FullCarParams.half_car_params`: the
+corresponds to the full car (:attr:`~sim_core.bogie.full_car.FullCarParams.half_car_params`: the
 measuring wheelset's bogie under half the car body) on the same contact — a reduced model of the
 full car (the other bogie and the car body's yaw are missing), not the vehicle itself.
 """
@@ -18,8 +18,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from sim_core.full_car import STATE_NAMES, FullCarModel, FullCarParams, static_equilibrium
-from sim_core.half_car import HalfCarRun
+from sim_core.bogie.full_car import STATE_NAMES, FullCarModel, FullCarParams, static_equilibrium
+from sim_core.bogie.half_car import HalfCarRun
 from sim_core.run import RunParams, RunRecord
 from sim_core.sensor import AxleSensor
 from sim_core.track.sinusoidal import RailGeometry
@@ -97,7 +97,7 @@ class FullCarVehicle:
     def compiled_run(self, run: RunParams, track: Any) -> HalfCarRun:
         """The compiled run over the run's grid, the measuring wheelset at s, from the static
         equilibrium with every body displaced by ``run.initial_lateral_m``."""
-        from sim_core.full_car_fast import simulate_fast  # numba only when it is needed
+        from sim_core.bogie.full_car_fast import simulate_fast  # numba only when it is needed
 
         model = self.model
         offset = model.wheelset_offsets_m[self.params.measuring_wheelset - 1]

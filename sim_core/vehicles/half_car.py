@@ -1,10 +1,10 @@
 """The half car of seed 002 as a vehicle of a run (``vehicle_model: half_car``).
 
-The compiled half car (sim_core/half_car_fast.py) runs over the track from its static equilibrium
+The compiled half car (sim_core/bogie/half_car_fast.py) runs over the track from its static equilibrium
 (every body displaced by ``run.initial_lateral_m``); the leading wheelset's lateral displacement,
 yaw and vertical displacement become the run's states on the sample grid. The estimators' model is
 the half car with the scenario's model errors: its linearisation about the centred equilibrium
-(sim_core/half_car_linear.py), the equivalent linear wheelset at :data:`EQUIVALENT_AMPLITUDE_M`
+(sim_core/bogie/half_car_linear.py), the equivalent linear wheelset at :data:`EQUIVALENT_AMPLITUDE_M`
 and the contact's equivalent conicity curve.
 """
 
@@ -16,24 +16,23 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from sim_core.half_car import (
+from sim_core.bogie.half_car import (
     STATE_NAMES,
     HalfCarModel,
     HalfCarParams,
     HalfCarRun,
     static_equilibrium,
 )
-from sim_core.half_car_linear import (
+from sim_core.bogie.half_car_linear import (
     TRACK_COMPONENTS,
     HalfCarResponse,
     equivalent_conicity_curve,
     equivalent_linear_wheelset,
     linearise_track_input,
 )
-from sim_core.linear_wheelset import LinearWheelset
+from sim_core.bogie.stability import linear_critical_speed
 from sim_core.run import RunParams, RunRecord
 from sim_core.sensor import AxleSensor
-from sim_core.stability import linear_critical_speed
 from sim_core.vehicles.model import CriticalSpeeds, LinearTrackInput, ModelError
 from sim_core.vehicles.rail_vehicle import (
     grid,
@@ -42,6 +41,7 @@ from sim_core.vehicles.rail_vehicle import (
     record_length,
     wheelset_health,
 )
+from sim_core.wheelset.linear import LinearWheelset
 
 __all__ = [
     'EQUIVALENT_AMPLITUDE_M',
@@ -150,7 +150,7 @@ class HalfCarVehicle:
     def compiled_run(self, run: RunParams, track: Any) -> HalfCarRun:
         """The compiled run over the run's grid from the static equilibrium, every body displaced
         by ``run.initial_lateral_m`` (the suspension stays unstrained)."""
-        from sim_core.half_car_fast import simulate_fast  # numba only when it is needed
+        from sim_core.bogie.half_car_fast import simulate_fast  # numba only when it is needed
 
         model = self.model
         x0 = static_equilibrium(model, run.speed_m_s)

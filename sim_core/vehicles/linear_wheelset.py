@@ -1,7 +1,7 @@
 """The linear wheelset as a vehicle of a run (``vehicle_model: linear_wheelset``).
 
-The linear wheelset (sim_core/linear_wheelset.py) runs laterally over the alignment and the
-vertical wheelset (sim_core/vertical_wheelset.py) over the level; it starts centred. The
+The linear wheelset (sim_core/wheelset/linear.py) runs laterally over the alignment and the
+vertical wheelset (sim_core/wheelset/vertical.py) over the level; it starts centred. The
 estimators' model is the wheelset itself with the model errors (its mass, its primary stiffnesses
 and its friction coefficient; a conical wheel has no contact table to differ).
 """
@@ -10,11 +10,11 @@ from collections.abc import Iterator
 from dataclasses import dataclass, replace
 from typing import Any
 
-from sim_core.linear_wheelset import LinearWheelset
 from sim_core.run import RunParams, RunRecord, simulate_run, simulate_run_chunks
 from sim_core.sensor import AxleSensor
 from sim_core.vehicles.model import CriticalSpeeds, ModelError, WheelsetLinearisation
-from sim_core.vertical_wheelset import VerticalWheelset
+from sim_core.wheelset.linear import LinearWheelset
+from sim_core.wheelset.vertical import VerticalWheelset
 
 __all__ = ['LinearWheelsetVehicle']
 

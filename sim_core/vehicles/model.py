@@ -17,9 +17,9 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from sim_core.linear_wheelset import LinearWheelset
 from sim_core.run import RunParams, RunRecord
 from sim_core.sensor import AxleSensor
+from sim_core.wheelset.linear import LinearWheelset
 
 __all__ = [
     'AlignmentResponse',

@@ -1,8 +1,8 @@
 """The nonlinear single wheelset as a vehicle of a run (``vehicle_model: nonlinear_wheelset``).
 
-The compiled nonlinear wheelset (sim_core/nonlinear_wheelset_fast.py) runs over the track; its
+The compiled nonlinear wheelset (sim_core/wheelset/nonlinear_fast.py) runs over the track; its
 lateral displacement and yaw become the run's states. Its parameters are the leading wheelset of a
-half car (:meth:`~sim_core.nonlinear_wheelset.NonlinearWheelsetParams.from_half_car`) on the half
+half car (:meth:`~sim_core.wheelset.nonlinear.NonlinearWheelsetParams.from_half_car`) on the half
 car's contact. Vertical motion follows the contact quasi-statically, so the vertical states are
 zero. The estimators' model is the half car's equivalent linear wheelset (with the model errors)
 and the contact's conicity curve: the frame is held on the centreline.
@@ -13,13 +13,13 @@ from typing import Any
 
 import numpy as np
 
-from sim_core.half_car import HalfCarParams
-from sim_core.nonlinear_wheelset import NonlinearWheelset, NonlinearWheelsetParams, wheel_loads
+from sim_core.bogie.half_car import HalfCarParams
 from sim_core.run import RunParams, RunRecord, VehicleHealth
 from sim_core.sensor import AxleSensor
 from sim_core.vehicles.half_car import half_car_linearisation, with_model_error
 from sim_core.vehicles.model import CriticalSpeeds, ModelError, WheelsetLinearisation
 from sim_core.vehicles.rail_vehicle import grid, measured_record, rail_contact, record_length
+from sim_core.wheelset.nonlinear import NonlinearWheelset, NonlinearWheelsetParams, wheel_loads
 
 __all__ = ['NonlinearWheelsetVehicle']
 
@@ -39,7 +39,7 @@ class NonlinearWheelsetVehicle:
         )
 
     def simulate(self, run: RunParams, track: Any, sensor: AxleSensor) -> RunRecord:
-        from sim_core.nonlinear_wheelset_fast import simulate_fast  # numba when it is needed
+        from sim_core.wheelset.nonlinear_fast import simulate_fast  # numba when it is needed
 
         model = self.model
         n = run.samples
@@ -69,7 +69,7 @@ class NonlinearWheelsetVehicle:
         return measured_record(run, sensor, states, vertical_states, rails, health, stopped)
 
     def critical_speeds(self) -> CriticalSpeeds:
-        from sim_core.nonlinear_wheelset_stability import linear_critical_speed
+        from sim_core.wheelset.nonlinear_stability import linear_critical_speed
 
         return CriticalSpeeds(linear_critical_speed(self.model))
 

@@ -14,16 +14,16 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from sim_core.contact.geometry import build_contact_geometry
-from sim_core.contact.profiles import rail_60e1, wheel_s1002
-from sim_core.contact.table import load_rsgeo_table
-from sim_core.errors import SimulationError
-from sim_core.half_car import (
+from sim_core.bogie.half_car import (
     HalfCarContact,
     HalfCarParams,
     contact_from_geometry,
     contact_from_rsgeo,
 )
+from sim_core.contact.geometry import build_contact_geometry
+from sim_core.contact.profiles import rail_60e1, wheel_s1002
+from sim_core.contact.table import load_rsgeo_table
+from sim_core.errors import SimulationError
 from sim_core.run import RunParams, RunRecord, VehicleHealth
 from sim_core.sensor import AxleSensor
 from sim_core.track.sinusoidal import RailGeometry

@@ -10,9 +10,14 @@ import pytest
 from inverse.nonlinear import InversionOptions, WindowProblem, invert_window
 from inverse.nonlinear_verdict import InversionError, covariance_std
 from inverse.nonlinear_window import AxleMeasurement, candidate_wavelengths, window_parameters
+from sim_core.bogie.half_car import (
+    HalfCarModel,
+    HalfCarParams,
+    contact_from_rsgeo,
+    static_equilibrium,
+)
+from sim_core.bogie.half_car_fast import simulate_fast
 from sim_core.contact.table import load_rsgeo_table
-from sim_core.half_car import HalfCarModel, HalfCarParams, contact_from_rsgeo, static_equilibrium
-from sim_core.half_car_fast import simulate_fast
 from sim_core.track.sinusoidal import SinusoidalTrack
 
 TABLE = Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat'

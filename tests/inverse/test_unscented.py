@@ -40,8 +40,8 @@ def half_car_scenario() -> Scenario:
 def test_reduced_model_predicts_the_simulated_half_car(half_car_scenario: Scenario) -> None:
     """From the simulator's own states, the reduced model's 10 m prediction of the leading
     wheelset misses its motion by a small fraction (measured 9 % on the German-low S1002 case)."""
-    from sim_core.half_car import static_equilibrium
-    from sim_core.half_car_fast import simulate_fast
+    from sim_core.bogie.half_car import static_equilibrium
+    from sim_core.bogie.half_car_fast import simulate_fast
 
     scenario = half_car_scenario
     model, track = scenario.build_vehicle().model, scenario.track_input()  # type: ignore[attr-defined]

@@ -7,8 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sim_core.contact.table import load_rsgeo_table
-from sim_core.full_car import (
+from sim_core.bogie.full_car import (
     DYTSI_SHEAR_MODULUS_PA,
     N_DOF,
     N_STATE,
@@ -19,11 +18,12 @@ from sim_core.full_car import (
     simulate_reference,
     static_equilibrium,
 )
-from sim_core.full_car_fast import compiled_rhs as _compiled_rhs
-from sim_core.full_car_fast import simulate_fast
-from sim_core.full_car_peer import shipped_state, stepped_branch, transient
-from sim_core.half_car import contact_from_rsgeo
-from sim_core.stability import lateral_states, linear_critical_speed
+from sim_core.bogie.full_car_fast import compiled_rhs as _compiled_rhs
+from sim_core.bogie.full_car_fast import simulate_fast
+from sim_core.bogie.full_car_peer import shipped_state, stepped_branch, transient
+from sim_core.bogie.half_car import contact_from_rsgeo
+from sim_core.bogie.stability import lateral_states, linear_critical_speed
+from sim_core.contact.table import load_rsgeo_table
 from sim_core.track.sinusoidal import SinusoidalTrack
 
 TABLE = Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat'

@@ -5,11 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sim_core.contact.geometry import build_contact_geometry
-from sim_core.contact.profiles import rail_60e1, wheel_s1002
-from sim_core.contact.table import load_rsgeo_table
-from sim_core.errors import ParameterError
-from sim_core.half_car import (
+from sim_core.bogie.half_car import (
     N_DOF,
     N_STATE,
     HalfCarContact,
@@ -22,6 +18,10 @@ from sim_core.half_car import (
     static_equilibrium,
     wheel_loads,
 )
+from sim_core.contact.geometry import build_contact_geometry
+from sim_core.contact.profiles import rail_60e1, wheel_s1002
+from sim_core.contact.table import load_rsgeo_table
+from sim_core.errors import ParameterError
 from sim_core.track.sinusoidal import SinusoidalTrack
 
 

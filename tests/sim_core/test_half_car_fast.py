@@ -5,11 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sim_core.contact.geometry import build_contact_geometry
-from sim_core.contact.profiles import rail_60e1, wheel_s1002
-from sim_core.contact.table import load_rsgeo_table
-from sim_core.errors import ParameterError, SimulationError
-from sim_core.half_car import (
+from sim_core.bogie.half_car import (
     HalfCarModel,
     HalfCarParams,
     contact_from_geometry,
@@ -19,7 +15,11 @@ from sim_core.half_car import (
     static_equilibrium,
     wheel_loads,
 )
-from sim_core.half_car_fast import METHODS, simulate_fast
+from sim_core.bogie.half_car_fast import METHODS, simulate_fast
+from sim_core.contact.geometry import build_contact_geometry
+from sim_core.contact.profiles import rail_60e1, wheel_s1002
+from sim_core.contact.table import load_rsgeo_table
+from sim_core.errors import ParameterError, SimulationError
 from sim_core.track.sinusoidal import RailGeometry, SinusoidalTrack
 
 TABLE = Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat'

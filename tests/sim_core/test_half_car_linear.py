@@ -6,24 +6,24 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sim_core.contact.conicity import equivalent_conicity
-from sim_core.contact.table import load_rsgeo_table
-from sim_core.errors import ParameterError
-from sim_core.half_car import (
+from sim_core.bogie.half_car import (
     CONTACT_COLUMNS,
     HalfCarModel,
     HalfCarParams,
     contact_from_rsgeo,
     static_equilibrium,
 )
-from sim_core.half_car_fast import simulate_fast
-from sim_core.half_car_linear import (
+from sim_core.bogie.half_car_fast import simulate_fast
+from sim_core.bogie.half_car_linear import (
     HalfCarResponse,
     contact_semi_distance_m,
     equivalent_conicity_curve,
     equivalent_linear_wheelset,
     linearise_track_input,
 )
+from sim_core.contact.conicity import equivalent_conicity
+from sim_core.contact.table import load_rsgeo_table
+from sim_core.errors import ParameterError
 from sim_core.track.sinusoidal import SinusoidalTrack
 
 TABLE = Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat'

@@ -1,10 +1,10 @@
-"""ROS34PW2 pieces (sim_core.integrate_rosw) on problems with closed-form solutions."""
+"""ROS34PW2 pieces (sim_core.integrate.rosw) on problems with closed-form solutions."""
 
 import numpy as np
 import pytest
 from numba import njit
 
-from sim_core import integrate_rosw as rw
+from sim_core.integrate import rosw as rw
 
 
 def test_tableau_satisfies_the_order_conditions_of_order_three() -> None:

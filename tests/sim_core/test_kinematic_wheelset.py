@@ -9,7 +9,7 @@ from sim_core.contact.conicity import equivalent_conicity, kinematic_wavelength
 from sim_core.contact.geometry import TrackDimensions, WheelsetDimensions, build_contact_geometry
 from sim_core.contact.profiles import circular_rail, rail_60e1, toroidal_wheel, wheel_s1002
 from sim_core.errors import ContactError, ParameterError
-from sim_core.kinematic_wheelset import (
+from sim_core.wheelset.kinematic import (
     KinematicWheelset,
     ProfileSide,
     ToroidalSide,

@@ -7,19 +7,19 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sim_core.bogie.half_car import HalfCarContact, HalfCarParams, contact_from_rsgeo
 from sim_core.contact.conicity import equivalent_conicity
 from sim_core.contact.table import load_rsgeo_table
 from sim_core.errors import ParameterError
-from sim_core.half_car import HalfCarContact, HalfCarParams, contact_from_rsgeo
-from sim_core.linear_wheelset import LinearWheelset
-from sim_core.nonlinear_wheelset import (
+from sim_core.track.sinusoidal import SinusoidalTrack
+from sim_core.wheelset.linear import LinearWheelset
+from sim_core.wheelset.nonlinear import (
     NonlinearWheelset,
     NonlinearWheelsetParams,
     simulate_reference,
 )
-from sim_core.nonlinear_wheelset_fast import simulate_fast
-from sim_core.nonlinear_wheelset_stability import hunting_branch, linear_critical_speed, linearise
-from sim_core.track.sinusoidal import SinusoidalTrack
+from sim_core.wheelset.nonlinear_fast import simulate_fast
+from sim_core.wheelset.nonlinear_stability import hunting_branch, linear_critical_speed, linearise
 
 TABLE = Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat'
 TRACK = SinusoidalTrack(

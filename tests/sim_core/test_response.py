@@ -7,10 +7,15 @@ import numpy as np
 import pytest
 
 from sim_core.analysis.response import ResponseClass, classify_response, zero_one_test
+from sim_core.bogie.half_car import (
+    HalfCarModel,
+    HalfCarParams,
+    contact_from_rsgeo,
+    static_equilibrium,
+)
+from sim_core.bogie.half_car_fast import simulate_fast
 from sim_core.contact.table import load_rsgeo_table
 from sim_core.errors import ParameterError
-from sim_core.half_car import HalfCarModel, HalfCarParams, contact_from_rsgeo, static_equilibrium
-from sim_core.half_car_fast import simulate_fast
 from sim_core.track.sinusoidal import SinusoidalTrack
 
 TABLE = Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat'

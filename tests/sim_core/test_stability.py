@@ -5,11 +5,21 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sim_core.bogie.half_car import (
+    HalfCarModel,
+    HalfCarParams,
+    contact_from_rsgeo,
+    static_equilibrium,
+)
+from sim_core.bogie.half_car_fast import simulate_fast
+from sim_core.bogie.stability import (
+    hunting_branch,
+    least_damped_mode,
+    linear_critical_speed,
+    linearise,
+)
 from sim_core.contact.table import load_rsgeo_table
 from sim_core.errors import ParameterError
-from sim_core.half_car import HalfCarModel, HalfCarParams, contact_from_rsgeo, static_equilibrium
-from sim_core.half_car_fast import simulate_fast
-from sim_core.stability import hunting_branch, least_damped_mode, linear_critical_speed, linearise
 from sim_core.track.sinusoidal import SinusoidalTrack
 
 TABLE = Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat'

@@ -3,7 +3,7 @@
 import pytest
 
 import vmv.scenario
-from sim_core.half_car import CREEP_LAWS
+from sim_core.bogie.half_car import CREEP_LAWS
 from sim_core.track.spectra import SPECTRA
 from vmv.estimators import streaming_names
 from vmv.scenario import SCHEMA

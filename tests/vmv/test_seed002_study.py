@@ -3,7 +3,7 @@
 Seed 002 classifies the settled motion ('a transient of 100 s was allowed' at 60 m/s; 'the
 transient has not yet vanished' is its caveat for Fig. 9(a)). The slowest transient of a vehicle on
 straight track is its least damped lateral mode at that speed, decaying as exp(σ t) (σ < 0 below
-the Hopf point, from the eigenvalues of the linearised vehicle, sim_core.stability): what is left
+the Hopf point, from the eigenvalues of the linearised vehicle, sim_core.bogie.stability): what is left
 of it when the evaluation starts is exp(σ T) for a transient of T seconds. The half car's and full
 car's is the car-body sway at ≈ 0.2 Hz with σ ≈ -0.052 1/s (1/e in 19 s), which a 20 s
 transient left at 35 % of its start.
@@ -14,7 +14,7 @@ import math
 import numpy as np
 import pytest
 
-from sim_core.stability import lateral_states, least_damped_mode, linearise
+from sim_core.bogie.stability import lateral_states, least_damped_mode, linearise
 from vmv.shipped import resolve_case
 from vmv.study import load_study
 

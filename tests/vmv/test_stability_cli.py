@@ -117,7 +117,7 @@ def test_missing_table_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[
 def test_dytsi_full_car_case(capsys: pytest.CaptureFixture[str]) -> None:
     """The shipped DYTSI case is the full car; `vmv stability` gives DYTSI's linear critical
     speed (109.05 m/s from DYTSI's own Jacobians, tests/sim_core/dytsi_full_car.json) within 1 %."""
-    from sim_core.full_car import FullCarModel
+    from sim_core.bogie.full_car import FullCarModel
 
     path = CASES / 'dytsi_full_car.yaml'
     scenario, vehicle = load_vehicle_case(path)

@@ -16,7 +16,7 @@ from typing import Any
 from inverse.nonlinear import InversionOptions, WindowProblem, invert_window
 from inverse.nonlinear_verdict import InversionError, InversionResult
 from inverse.nonlinear_window import AxleMeasurement, window_parameters
-from sim_core.half_car import HalfCarModel
+from sim_core.bogie.half_car import HalfCarModel
 from vmv.errors import ScenarioError
 from vmv.scenario import Scenario, load_scenario
 from vmv.shipped import case_argument

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from sim_core.errors import ContactError, ParameterError
-from sim_core.kinematic_wheelset import ToroidalSide, closed_form_linear_wavelength_m
+from sim_core.wheelset.kinematic import ToroidalSide, closed_form_linear_wavelength_m
 from vmv.errors import ScenarioError
 from vmv.scenario import load_scenario
 from vmv.shipped import case_argument

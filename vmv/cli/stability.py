@@ -26,8 +26,8 @@ from typing import Any
 
 import numpy as np
 
+from sim_core.bogie.stability import analyse_stability
 from sim_core.errors import ParameterError, SimulationError
-from sim_core.stability import analyse_stability
 from vmv.errors import ScenarioError
 from vmv.scenario import Scenario, load_scenario, scenario_from_flat
 from vmv.scoring import forced_response

@@ -1,6 +1,6 @@
-"""Compiled full-car run: :func:`sim_core.full_car.reference_rhs` in numba inside Dormand–Prince.
+"""Compiled full-car run: :func:`sim_core.bogie.full_car.reference_rhs` in numba inside Dormand–Prince.
 
-The integrator is that of :mod:`sim_core.half_car_fast` (Dormand–Prince 5(4) with FSAL, RMS error
+The integrator is that of :mod:`sim_core.bogie.half_car_fast` (Dormand–Prince 5(4) with FSAL, RMS error
 norm scaled by atol + rtol max(|x|, |x_new|), PI step control, the 4th-order continuous extension
 for output rows at a fixed distance spacing; its tables are imported from there); the right-hand
 side is a separate njit function of this module (numba keys the cache on this file). The rails of
@@ -8,7 +8,7 @@ any track are sampled every ``track_spacing_m`` over the whole run and interpola
 After each accepted step the run stops at a flange climb (a wheel beyond the table's climb limit),
 a wheel lift (zero normal approach over ``wheel_lift_window_m``) or a non-finite state.
 The compiled wheel law is Shen–Hedrick–Elkins only; the reference
-(:func:`sim_core.full_car.simulate_reference`) also has Polach's.
+(:func:`sim_core.bogie.full_car.simulate_reference`) also has Polach's.
 """
 
 import math
@@ -19,8 +19,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from sim_core.errors import ParameterError
-from sim_core.full_car import (
+from sim_core.bogie.full_car import (
     N_DOF,
     N_STATE,
     N_WHEELSETS,
@@ -29,8 +28,9 @@ from sim_core.full_car import (
     state_atol,
     validate_run,
 )
-from sim_core.half_car import STOP_REASONS, HalfCarRun, RailTrack
-from sim_core.half_car_fast import _A, _C, _E, _P
+from sim_core.bogie.half_car import STOP_REASONS, HalfCarRun, RailTrack
+from sim_core.bogie.half_car_fast import _A, _C, _E, _P
+from sim_core.errors import ParameterError
 from sim_core.track.sinusoidal import SinusoidalTrack
 from sim_core.validate import positive
 
@@ -50,7 +50,7 @@ def _rhs(
     """dx/dt at (ts, xs) into ``dx``; per wheel (u, approach, Y, Q, N) into ``diag`` (4, 2, 5).
 
     par = [r0, I_spin, G, μ, gyroscopic roll and yaw coefficients, 1 to drop the roll moment r F_y
-    (:class:`~sim_core.full_car.FullCarParams` ``dytsi_wheelset_moments``)]; offsets (4,) of the wheelsets behind the leading one.
+    (:class:`~sim_core.bogie.full_car.FullCarParams` ``dytsi_wheelset_moments``)]; offsets (4,) of the wheelsets behind the leading one.
     """
     ndof = N_DOF
     n_tab = tabs.shape[1]
@@ -320,7 +320,7 @@ def compiled_rhs(
     ds_m: float = 0.05,
 ) -> Array:
     """dx/dt (66,) from the compiled right-hand side, with the arguments of
-    :func:`sim_core.full_car.reference_rhs` (for tests; runs use :func:`simulate_fast`)."""
+    :func:`sim_core.bogie.full_car.reference_rhs` (for tests; runs use :func:`simulate_fast`)."""
     rail_track = track if track is not None else SinusoidalTrack(alignment_amplitude_m=0.0)
     model_args, rails, s0 = _kernel_inputs(model, rail_track, s_m, 1.0, ds_m)
     dx = np.zeros(N_STATE)
@@ -349,9 +349,9 @@ def simulate_fast(
     wheel_lift_window_m: float = 0.1,
 ) -> HalfCarRun:
     """Compiled run of the full car; arguments and result as
-    :func:`~sim_core.full_car.simulate_reference`, plus the wheel-lift event and the ``loads``
+    :func:`~sim_core.bogie.full_car.simulate_reference`, plus the wheel-lift event and the ``loads``
     (n, 4, 2, 3): (Y, Q, N) of every wheel at every row, as ``wheel_out`` of
-    :func:`~sim_core.full_car.reference_rhs` gives them."""
+    :func:`~sim_core.bogie.full_car.reference_rhs` gives them."""
     if model.params.creep_law != 'shen_hedrick_elkins':
         raise ParameterError(
             f'the compiled full car has the shen_hedrick_elkins creep law only, '

@@ -10,8 +10,8 @@ Bodies and degrees of freedom (REP 103: x forward, y left, z up; small angles):
 
 That is 31 second-order plus 4 first-order equations, a state of 66 (:data:`STATE_NAMES`), the
 66 states of DTU's DYTSI Cooperrider model (``CooperriderOrthogonalModel``). Each bogie with its
-two wheelsets is the bogie of :mod:`sim_core.half_car` (same primary suspension, same wheel–rail
-contact: every wheel's forces come from :func:`sim_core.half_car.wheel_forces`, i.e. the same
+two wheelsets is the bogie of :mod:`sim_core.bogie.half_car` (same primary suspension, same wheel–rail
+contact: every wheel's forces come from :func:`sim_core.bogie.half_car.wheel_forces`, i.e. the same
 tabulated contact, Hertz law and creep laws); the frame gains pitch, and the car body carries
 both bogies through the secondary suspension at x = ±u1. A body point at (x, y, z) from its CoG
 moves by (-ψ y + χ z, ψ x - φ z, φ y - χ x); each linear element adds k JᵀJ to K and c JᵀJ to C
@@ -44,9 +44,7 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from sim_core.bogie_params import BogieParams
-from sim_core.errors import ParameterError, SimulationError
-from sim_core.half_car import (
+from sim_core.bogie.half_car import (
     CREEP_LAWS,
     HalfCarContact,
     HalfCarParams,
@@ -56,6 +54,8 @@ from sim_core.half_car import (
     speed_at,
     wheel_forces,
 )
+from sim_core.bogie.params import BogieParams
+from sim_core.errors import ParameterError, SimulationError
 from sim_core.track.sinusoidal import SinusoidalTrack
 from sim_core.validate import positive
 
@@ -108,7 +108,7 @@ class FullCarParams(BogieParams):
     """Parameters of the full car, SI units; defaults: DYTSI's Cooperrider case (REFERENCE.md §4).
 
     Bogie and contact parameters mean what they mean in
-    :class:`~sim_core.half_car.HalfCarParams` and default to the same values, except the shear
+    :class:`~sim_core.bogie.half_car.HalfCarParams` and default to the same values, except the shear
     modulus, DYTSI's 1.44e11 Pa (:data:`DYTSI_SHEAR_MODULUS_PA`). Car body 44 388 kg, roll
     2.80e5, pitch and yaw 5.0e5 kg m² (DYTSI's CooperriderOrthogonalModel); frame pitch 6780 kg m²;
     bogie centres at ±7.5 m (DYTSI's u1). Seats of the preloaded vertical springs (pendulum terms,
@@ -168,7 +168,7 @@ class FullCarParams(BogieParams):
 
     @property
     def half_car_params(self) -> HalfCarParams:
-        """One bogie under half the car body as :class:`~sim_core.half_car.HalfCarParams`: the
+        """One bogie under half the car body as :class:`~sim_core.bogie.half_car.HalfCarParams`: the
         half car this full car corresponds to (same bogie, contact and wheel loads; half the car
         mass and roll inertia). The full car's wheel law reads its contact fields."""
         names = {spec.name for spec in fields(HalfCarParams)}
@@ -303,7 +303,7 @@ def suspension_matrices(params: FullCarParams) -> tuple[Array, Array, Array, Arr
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)
 class FullCarModel:
-    """The full car assembled: parameters, contact (:class:`~sim_core.half_car.HalfCarContact`),
+    """The full car assembled: parameters, contact (:class:`~sim_core.bogie.half_car.HalfCarContact`),
     the read-only suspension matrices of :func:`suspension_matrices` and the corresponding half
     car's parameters (:attr:`FullCarParams.half_car_params`, whose contact fields the wheel law
     reads)."""
@@ -363,7 +363,7 @@ def reference_rhs(
     wheel_out: Array | None = None,
 ) -> Array:
     """dx/dt of the full car (numpy reference), shape (66,); arguments as
-    :func:`sim_core.half_car.reference_rhs`, ``wheel_out`` of shape (4, 2, 3)."""
+    :func:`sim_core.bogie.half_car.reference_rhs`, ``wheel_out`` of shape (4, 2, 3)."""
     p, c = model.params, model.contact
     contact_params = model.half_car_params
     q, qd, beta = x[:N_DOF], x[N_DOF : 2 * N_DOF], x[2 * N_DOF :]
@@ -394,7 +394,7 @@ def reference_rhs(
 
 def static_equilibrium(model: FullCarModel, speed_m_s: float = 30.0) -> Array:
     """State (66,) at rest on straight track (q̈ = 0, β̇ = 0, q̇ = 0), by Newton's method
-    (scipy's ``root``, as :func:`sim_core.half_car.static_equilibrium`); SimulationError if it
+    (scipy's ``root``, as :func:`sim_core.bogie.half_car.static_equilibrium`); SimulationError if it
     does not converge."""
     from scipy.optimize import root
 
@@ -477,7 +477,7 @@ def simulate_reference(
 ) -> HalfCarRun:
     """Reference run: :func:`reference_rhs` with scipy's RK45, rows every ``spacing_m``.
 
-    The result is a :class:`~sim_core.half_car.HalfCarRun` with (n, 66) states; the run stops at
+    The result is a :class:`~sim_core.bogie.half_car.HalfCarRun` with (n, 66) states; the run stops at
     a flange climb (a wheel beyond its table's climb limit).
     """
     from scipy.integrate import solve_ivp

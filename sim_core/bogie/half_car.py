@@ -50,7 +50,7 @@ from typing import ClassVar, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from sim_core.bogie_params import CREEP_LAWS, BogieParams
+from sim_core.bogie.params import CREEP_LAWS, BogieParams
 from sim_core.contact.creep import kalker_coefficients, saturate
 from sim_core.contact.geometry import ContactGeometry
 from sim_core.contact.hertz import contact_modulus, curvature_sums, hertz_contact

@@ -1,12 +1,12 @@
 """The half car linearised about its static equilibrium, with the track as input.
 
-State equation (:func:`~sim_core.half_car.reference_rhs`): ẋ = f(x, r1, r2) with x the 30 states
+State equation (:func:`~sim_core.bogie.half_car.reference_rhs`): ẋ = f(x, r1, r2) with x the 30 states
 and r_i = (y_left, y_right) the lateral positions of the rails under wheelset i at x = +a (i = 1)
 and x = -a (i = 2). The rails enter only through each wheel's displacement relative to its rail,
 u_L = y_i - y_left, u_R = y_i - y_right, in the table lookup (rolling radius, contact angle,
 arm, Hertz and Kalker columns); the creepages use absolute slip velocities (the rail is at rest),
 so neither a rail slope nor a rail velocity enters. Linearised at the equilibrium x_eq on straight
-track at speed V (central differences, step 1e-7 as :func:`~sim_core.stability.linearise`):
+track at speed V (central differences, step 1e-7 as :func:`~sim_core.bogie.stability.linearise`):
 
     δẋ = A δx + B1 r1(s) + B2 r2(s),   A = ∂f/∂x (30 × 30),   B_i = ∂f/∂r_i (30 × 2).
 
@@ -24,7 +24,7 @@ the wheelset only vertically and in spin to first order: its H_y, H_ψ vanish (t
 The equivalent conicity of the contact table (:func:`equivalent_conicity_curve`) is the EN 15302
 tan γe(ŷ) of Δr(y) = r_L(y) - r_R(y), the table's rolling-radius difference at a centred track;
 :func:`equivalent_linear_wheelset` reduces the half car to the single linear wheelset of
-:mod:`sim_core.linear_wheelset` at one amplitude.
+:mod:`sim_core.wheelset.linear` at one amplitude.
 
 References: True & Christiansen (seed 002); Meijaard (2016, seed 000); EN 15302; REFERENCE.md §4–§6.
 """
@@ -35,9 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from sim_core.contact.conicity import equivalent_conicity
-from sim_core.errors import ParameterError
-from sim_core.half_car import (
+from sim_core.bogie.half_car import (
     CONTACT_COLUMNS,
     N_STATE,
     STATE_NAMES,
@@ -45,10 +43,12 @@ from sim_core.half_car import (
     HalfCarModel,
     reference_rhs,
 )
-from sim_core.linear_wheelset import LinearWheelset
-from sim_core.stability import linearise
+from sim_core.bogie.stability import linearise
+from sim_core.contact.conicity import equivalent_conicity
+from sim_core.errors import ParameterError
 from sim_core.track.sinusoidal import RailGeometry
 from sim_core.validate import positive
+from sim_core.wheelset.linear import LinearWheelset
 
 __all__ = [
     'TRACK_COMPONENTS',

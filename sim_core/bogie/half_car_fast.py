@@ -1,20 +1,20 @@
-"""Compiled half-car run: the right-hand side of :mod:`sim_core.half_car` inside a Dormand–Prince loop.
+"""Compiled half-car run: the right-hand side of :mod:`sim_core.bogie.half_car` inside a Dormand–Prince loop.
 
 ``method='dormand_prince'`` (the default) is this module's kernel; ``method='rosenbrock_w'``
-runs the linearly implicit ROS34PW2 of :mod:`sim_core.half_car_loops` instead, whose step is
+runs the linearly implicit ROS34PW2 of :mod:`sim_core.bogie.half_car_loops` instead, whose step is
 not held by the stiff contact modes (measurements and the reasons for the default below).
 
 One module-level ``@njit(cache=True)`` function, :func:`_integrate`, holds both the adaptive
 Dormand–Prince 5(4) integrator (FSAL, error per step e = h Σ (b_j - b*_j) k_j in the RMS norm
 scaled by atol + rtol max(|x|, |x_new|), PI step control as in Hairer's DOPRI5) and the
 right-hand side, written out inside the stage loop around the scalar pieces it shares with
-``rosenbrock_w`` (:func:`sim_core.half_car_kernel.loaded_wheel`, ``rails_at``, inlined):
+``rosenbrock_w`` (:func:`sim_core.bogie.half_car_kernel.loaded_wheel`, ``rails_at``, inlined):
 compiling the loop, not just the right-hand side, is what makes the run several hundred times
 faster than real time, and this form measured faster than calling the kernel's array functions
-(:func:`sim_core.half_car_kernel.rhs`: ≈ 0.37 against ≈ 0.56 µs per evaluation here). The explicit step is bounded by stability near 1 ms (the
+(:func:`sim_core.bogie.half_car_kernel.rhs`: ≈ 0.37 against ≈ 0.56 µs per evaluation here). The explicit step is bounded by stability near 1 ms (the
 undamped Hertz vertical mode of the wheelsets, |λ| ≈ 1670 1/s at ≈ 266 Hz, and the spin-creep
 decay, ≈ 1930 1/s at 30 m/s); with a 1e-9 tolerance on the rates as well it falls to ≈ 0.6 ms,
-because the tiny vertical vibration is then resolved (:func:`~sim_core.half_car.state_atol`).
+because the tiny vertical vibration is then resolved (:func:`~sim_core.bogie.half_car.state_atol`).
 Compiled with numba's ``error_model='numpy'`` (no division checks) and fast-math without the
 no-NaN/no-Inf assumptions, so the finiteness checks stay.
 
@@ -27,14 +27,14 @@ a wheel above Nadal's limit over ``nadal_window_m``). A run that meets one, or
 whose step fails to give a finite state, stops cleanly with the reason, s and t; rows after it are
 never returned, so no non-finite state leaves this module.
 
-The equations are those of :func:`sim_core.half_car.reference_rhs` (see its module docstring).
+The equations are those of :func:`sim_core.bogie.half_car.reference_rhs` (see its module docstring).
 
 Method choice, by measurement (``bench/half_car.py``, seed-002 case: 2 mm alignment at 20 m,
 30 m/s, DTU's RSGEO table; 20 s; errors against a run at rtol 1e-11 over 10 s). Every stiff mode
 lives in a wheelset's contact (at 30 m/s: spin creep λ ≈ -1930 1/s, undamped Hertz vertical
 ≈ ±1670i, Hertz roll ≈ -80 ± 1510i, creep-damped lateral and yaw ≈ -720; all others below
 85 1/s), so the Rosenbrock–W method takes W block-diagonal, one block per wheelset
-(:mod:`sim_core.integrate_rosw`, :mod:`sim_core.half_car_kernel`). It is then limited by
+(:mod:`sim_core.integrate.rosw`, :mod:`sim_core.bogie.half_car_kernel`). It is then limited by
 accuracy, not stability, but on this case by the contact-point jumps of the table the wheels
 cross four times per period (DOPRI5 here: ≈ 20 340 steps at any tolerance, 6e-8 m; ROS34PW2:
 17 000 steps and 6e-8 m at the same tolerances, 8 400 steps and 5e-7 m at five times them).
@@ -73,9 +73,8 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from sim_core import half_car_kernel, half_car_loops
-from sim_core.errors import ParameterError
-from sim_core.half_car import (
+from sim_core.bogie import half_car_kernel, half_car_loops
+from sim_core.bogie.half_car import (
     CREEP_LAWS,
     N_DOF,
     N_STATE,
@@ -86,6 +85,7 @@ from sim_core.half_car import (
     state_atol,
     validate_run,
 )
+from sim_core.errors import ParameterError
 from sim_core.track.sinusoidal import SinusoidalTrack
 from sim_core.validate import positive
 
@@ -93,7 +93,9 @@ from sim_core.validate import positive
 # loaded_wheel it inlines) must come with its new VERSION here (the check fails until it does).
 _KERNEL_VERSION = 5
 if half_car_kernel.VERSION != _KERNEL_VERSION:
-    raise ImportError(f'sim_core.half_car_fast: set _KERNEL_VERSION to {half_car_kernel.VERSION}')
+    raise ImportError(
+        f'sim_core.bogie.half_car_fast: set _KERNEL_VERSION to {half_car_kernel.VERSION}'
+    )
 
 __all__ = ['JACOBIAN_EVERY', 'METHODS', 'simulate_fast', 'warm_up']
 
@@ -155,7 +157,7 @@ def _integrate(
 
     With ``eval_rows`` > 0 nothing is integrated: the right-hand side is evaluated at the first
     ``eval_rows`` rows of ``out`` (states at s = k s_spacing) and ``loads`` (n_out, 2, 2, 3)
-    receives (Y, Q, N) of every wheel there (those of :func:`sim_core.half_car.wheel_loads`); the
+    receives (Y, Q, N) of every wheel there (those of :func:`sim_core.bogie.half_car.wheel_loads`); the
     same function does both so that the right-hand side exists once and numba's cache works.
 
     par = [r0, I_spin, G, μ, law, wheelbase, climb_left, climb_right, nadal_limit, nadal_window,
@@ -469,7 +471,7 @@ def simulate_fast(
     method: str = 'dormand_prince',
 ) -> HalfCarRun:
     """Compiled run of the half car; same arguments and result as
-    :func:`~sim_core.half_car.simulate_reference`, plus the Nadal derailment event.
+    :func:`~sim_core.bogie.half_car.simulate_reference`, plus the Nadal derailment event.
 
     The speed is V(t) = ``speed_m_s`` + ``accel_m_s2`` t (a ramp for the stability analysis); the
     leading wheelset starts at s = 0; rows every ``spacing_m`` up to ``distance_m`` or the event.

@@ -1,12 +1,12 @@
 """Stability of the nonlinear wheelset: linear (Hopf) and nonlinear (fold) critical speeds.
 
 *Linear critical speed.* :func:`linearise` differentiates
-:func:`~sim_core.nonlinear_wheelset.reference_rhs` numerically (central differences, step 1e-7)
+:func:`~sim_core.wheelset.nonlinear.reference_rhs` numerically (central differences, step 1e-7)
 at the equilibrium on straight track, A = ∂f/∂x (4 × 4); the lowest speed where the largest
 Re λ of A crosses zero is the Hopf point (a scan every 5 m/s, then bisection).
 
 *Nonlinear critical speed* (:func:`hunting_branch`): as for the half car
-(:mod:`sim_core.stability`), the wheelset is started displaced at a speed where it hunts, settles,
+(:mod:`sim_core.bogie.stability`), the wheelset is started displaced at a speed where it hunts, settles,
 and the speed is then ramped down slowly with the compiled run; the amplitude (max - min)/2 of y
 over windows of ``window_m`` is recorded against speed and the branch's collapse onto the
 equilibrium is the fold. The ramp lags behind the branch (a faster ramp reports a lower fold).
@@ -20,12 +20,12 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from sim_core.bogie.stability import BifurcationBranch, validate_ramp
 from sim_core.errors import SimulationError
-from sim_core.nonlinear_wheelset import NonlinearWheelset, reference_rhs
-from sim_core.nonlinear_wheelset_fast import simulate_fast
-from sim_core.stability import BifurcationBranch, validate_ramp
 from sim_core.track.sinusoidal import SinusoidalTrack
 from sim_core.validate import positive
+from sim_core.wheelset.nonlinear import NonlinearWheelset, reference_rhs
+from sim_core.wheelset.nonlinear_fast import simulate_fast
 
 __all__ = ['equilibrium', 'hunting_branch', 'linear_critical_speed', 'linearise']
 

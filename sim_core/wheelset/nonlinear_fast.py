@@ -1,6 +1,6 @@
 """Compiled run of the nonlinear wheelset and its hunting branch (nonlinear critical speed).
 
-The right-hand side of :func:`sim_core.nonlinear_wheelset.reference_rhs` is written out again in
+The right-hand side of :func:`sim_core.wheelset.nonlinear.reference_rhs` is written out again in
 scalar form and compiled with numba (``@njit(cache=True)``), together with an adaptive
 Dormand–Prince 5(4) loop: the coefficients are scipy's (:class:`scipy.integrate.RK45`: A, B, C,
 the error weights E and the dense-output matrix P), the error is measured in the RMS norm scaled
@@ -21,16 +21,16 @@ from numba import njit
 from numpy.typing import NDArray
 from scipy.integrate import RK45
 
+from sim_core.bogie.half_car import CREEP_LAWS, STOP_REASONS, HalfCarRun, RailTrack
 from sim_core.errors import ParameterError
-from sim_core.half_car import CREEP_LAWS, STOP_REASONS, HalfCarRun, RailTrack
-from sim_core.nonlinear_wheelset import (
+from sim_core.track.sinusoidal import SinusoidalTrack
+from sim_core.validate import positive
+from sim_core.wheelset.nonlinear import (
     NonlinearWheelset,
     RailSamples,
     output_times_s,
     run_duration_s,
 )
-from sim_core.track.sinusoidal import SinusoidalTrack
-from sim_core.validate import positive
 
 __all__ = ['simulate_fast', 'warm_up']
 
@@ -277,11 +277,11 @@ def simulate_fast(
     max_steps: int = 50_000_000,
     track_spacing_m: float = 0.05,
 ) -> HalfCarRun:
-    """Compiled run; arguments and result as :func:`~sim_core.nonlinear_wheelset.simulate_reference`
+    """Compiled run; arguments and result as :func:`~sim_core.wheelset.nonlinear.simulate_reference`
     (``states`` (n, 4)), plus the Nadal derailment event and the step bounds.
 
     The speed is V(t) = ``speed_m_s`` + ``accel_m_s2`` t; the track is read on the rail grid of
-    :class:`~sim_core.nonlinear_wheelset.RailSamples` every ``track_spacing_m``.
+    :class:`~sim_core.wheelset.nonlinear.RailSamples` every ``track_spacing_m``.
     """
     duration = run_duration_s(speed_m_s, distance_m, accel_m_s2)
     for name, value in (('spacing_m', spacing_m), ('rtol', rtol), ('atol', atol)):

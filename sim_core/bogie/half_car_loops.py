@@ -1,11 +1,11 @@
 """Compiled Rosenbrock–W (ROS34PW2) loop of the half car, ``method='rosenbrock_w'`` of
-:func:`sim_core.half_car_fast.simulate_fast`.
+:func:`sim_core.bogie.half_car_fast.simulate_fast`.
 
-It integrates :func:`sim_core.half_car_kernel.rhs` from x0 over [0, t_end] and writes rows of
+It integrates :func:`sim_core.bogie.half_car_kernel.rhs` from x0 over [0, t_end] and writes rows of
 ``out`` at s = k ``s_spacing`` (cubic Hermite interpolant of each step); see
-:mod:`sim_core.half_car_fast` for the method, its measured speed and accuracy.
+:mod:`sim_core.bogie.half_car_fast` for the method, its measured speed and accuracy.
 ``m`` bundles the model: (mass, nz_ptr, nz_col, nz_val, Q0, stiffness, damping, tabs, u0,
-inv_step, par, trk, v0, acc, rails, rail_s0, rail_inv_ds) (see :mod:`sim_core.half_car_kernel`).
+inv_step, par, trk, v0, acc, rails, rail_s0, rail_inv_ds) (see :mod:`sim_core.bogie.half_car_kernel`).
 
 After every accepted step the contact at the new state is checked: flange climb (a wheel beyond
 its table's climb limit), wheel lift (zero normal approach over ``wheel_lift_window_m``) and
@@ -23,7 +23,8 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from sim_core import half_car_kernel, integrate_rosw
+from sim_core.bogie import half_car_kernel
+from sim_core.integrate import rosw as integrate_rosw
 
 __all__ = ['integrate_rosw_run', 'row_loads']
 
@@ -37,14 +38,16 @@ _CALLEE_VERSIONS = (
 )
 for _name, _expected, _actual in _CALLEE_VERSIONS:
     if _expected != _actual:
-        raise ImportError(f'sim_core.half_car_loops: set the VERSION of {_name} here to {_actual}')
+        raise ImportError(
+            f'sim_core.bogie.half_car_loops: set the VERSION of {_name} here to {_actual}'
+        )
 
 _FLAGS = {'nsz', 'arcp', 'contract', 'afn', 'reassoc'}  # fast-math, keeping the NaN/Inf checks
 
 
 @njit(cache=True, error_model='numpy', fastmath=_FLAGS, inline='always')
 def _rhs(t: float, x: Array, m: Any, out: Array, forces: Array, diag: Array) -> None:
-    """The half car's derivative at (t, x) (:func:`sim_core.half_car_kernel.rhs`)."""
+    """The half car's derivative at (t, x) (:func:`sim_core.bogie.half_car_kernel.rhs`)."""
     half_car_kernel.rhs(
         t, x, m[0], m[1], m[2], m[3], m[4], m[7], m[8], m[9], m[10], m[11], m[12], m[13], m[14],
         m[15], m[16], out, forces, diag,

@@ -19,7 +19,7 @@ The caller owns the loop (its right-hand side is compiled inside it) and uses th
 :func:`stage_state`, :func:`stage_rhs`, :func:`factor_blocks`, :func:`solve_blocks`,
 :func:`combine`, :func:`error_norm`, :func:`step_factor`, :func:`hermite`. A compiled caller
 cached with ``cache=True`` must compare :data:`VERSION` with its own copy at import, because
-numba keys the cache on the caller's file only (see :mod:`sim_core.half_car_loops`).
+numba keys the cache on the caller's file only (see :mod:`sim_core.bogie.half_car_loops`).
 """
 
 import numpy as np

@@ -1,14 +1,14 @@
-"""Compiled right-hand side of the half car (:mod:`sim_core.half_car`), its stiff Jacobian blocks.
+"""Compiled right-hand side of the half car (:mod:`sim_core.bogie.half_car`), its stiff Jacobian blocks.
 
 :func:`wheelset_forces` is the contact of one wheelset (both wheels, after
-:func:`sim_core.half_car.wheel_forces`), :func:`rhs` the whole derivative (suspension
+:func:`sim_core.bogie.half_car.wheel_forces`), :func:`rhs` the whole derivative (suspension
 Q0 - K q - C q̇ plus both wheelsets), :func:`jacobian_blocks` the 9 × 9 Jacobian of each
 wheelset's own states (y, z, φ, ψ, their rates and β: the contact, which holds every stiff mode,
 and the wheelset's own suspension terms) with the time derivative of its right-hand side, by
 finite differences of :func:`wheelset_forces` only.
 
-``tabs`` (2, n, 14) are the left and right tables of :class:`~sim_core.half_car.HalfCarContact`,
-interpolated linearly as :meth:`~sim_core.half_car.HalfCarContact.row` does (end rows beyond).
+``tabs`` (2, n, 14) are the left and right tables of :class:`~sim_core.bogie.half_car.HalfCarContact`,
+interpolated linearly as :meth:`~sim_core.bogie.half_car.HalfCarContact.row` does (end rows beyond).
 
 par = [r0, I_spin, G, μ, law, wheelbase, climb_left, climb_right, nadal_limit, nadal_window,
 lift_window]; trk = [A_align, λ_align, φ_align, A_gauge, λ_gauge, φ_gauge, run_in, tabulated]:
@@ -93,7 +93,7 @@ def loaded_wheel(
     cos_phi: float, sin_phi: float, law: int, g_mod: float, mu: float,
 ) -> tuple[float, float, float, float, float, float]:  # fmt: skip
     """One wheel pressed on its rail (approach > 0): (lateral and vertical force on the wheelset,
-    its roll, yaw and spin moments, the normal force), as :func:`sim_core.half_car.wheel_forces`.
+    its roll, yaw and spin moments, the normal force), as :func:`sim_core.bogie.half_car.wheel_forces`.
 
     sg = +1 for the left wheel, -1 for the right; the table values (radius, arm, cos δ, sin δ,
     static force and penetration, semi-axes, Kalker coefficients) at the wheel's contact, the

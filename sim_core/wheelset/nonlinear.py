@@ -5,8 +5,8 @@ about z up) is tied by its primary suspension to a frame that moves at speed V a
 centreline (y_frame = ψ_frame = 0): a lateral spring and damper k_y, c_y and a longitudinal
 spring and damper k_x, c_x on each side at ±d (yaw stiffness k_ψ = 2 k_x d², damping
 c_ψ = 2 c_x d²). The state is x = [y, ψ, ẏ, ψ̇] (:data:`STATE_NAMES`). The rails of any track
-(``sample(s)``, :class:`~sim_core.half_car.RailTrack`) shift each wheel's lookup in the half car's
-contact table (:class:`~sim_core.half_car.HalfCarContact`): u_L = y - y_left(s),
+(``sample(s)``, :class:`~sim_core.bogie.half_car.RailTrack`) shift each wheel's lookup in the half car's
+contact table (:class:`~sim_core.bogie.half_car.HalfCarContact`): u_L = y - y_left(s),
 u_R = y - y_right(s) give r_w, the contact angle δ_w (track frame), the lateral contact
 position a_w and the Hertz semi-axes and Kalker coefficients at the table's load N0_w.
 
@@ -31,13 +31,13 @@ r, a, δ)
 
 with Kalker's linear law Fx = -G ab C11 ξx, Fy = -G ab (C22 ξy + √(ab) C23 φs) (semi-axes
 scaled by (N/N0)^(1/3)), saturated by the half car's laws (Shen–Hedrick–Elkins or Polach,
-:data:`~sim_core.half_car.CREEP_LAWS`). The equations of motion are
+:data:`~sim_core.bogie.half_car.CREEP_LAWS`). The equations of motion are
 
     m ÿ = Σ_w (Fx_w ψ + F_w cos δ_w - s N_w sin δ_w) - k_y y - c_y ẏ,
     J ψ̈ = -Σ_w s a_w (Fx_w - F_w ψ cos δ_w + Fy_w ψ) - k_ψ ψ - c_ψ ψ̇,
 
 so the lateral components of the normal forces (gravitational stiffness) and the spin creep are
-included, unlike the linear wheelset of seed 000 (:mod:`sim_core.linear_wheelset`); the
+included, unlike the linear wheelset of seed 000 (:mod:`sim_core.wheelset.linear`); the
 gyroscopic moment of the roll rate and the roll and vertical inertia are neglected.
 
 References: Meijaard (seed 000) eqs. 27-30; True & Christiansen (seed 002) and DYTSI for the
@@ -50,9 +50,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 from numpy.typing import NDArray
 
-from sim_core.contact.creep import saturate
-from sim_core.errors import ParameterError
-from sim_core.half_car import (
+from sim_core.bogie.half_car import (
     _A0,
     _ARM,
     _B0,
@@ -70,6 +68,8 @@ from sim_core.half_car import (
     RailTrack,
     speed_at,
 )
+from sim_core.contact.creep import saturate
+from sim_core.errors import ParameterError
 from sim_core.validate import finite, non_negative, positive
 
 __all__ = [
@@ -98,7 +98,7 @@ def _default_axle_load_n() -> float:
 class NonlinearWheelsetParams:
     """Parameters of the nonlinear wheelset, SI units; defaults: the DYTSI leading wheelset.
 
-    Wheelset 1022 kg, 678 kg m² (REFERENCE.md §4, :class:`~sim_core.half_car.HalfCarParams`);
+    Wheelset 1022 kg, 678 kg m² (REFERENCE.md §4, :class:`~sim_core.bogie.half_car.HalfCarParams`);
     primary lateral springs 2 × 1.823e6 N/m, longitudinal springs 3.646e6 N/m per side at
     ±0.62 m (k_ψ = 2.80e6 N m/rad), no primary damping (as DYTSI); axle load of the half car's
     wheelset, 2 × g (m_car + m_frame + 2 m_wheelset)/4 = 133.2 kN; μ = 0.15, G = 8.1e10 Pa,

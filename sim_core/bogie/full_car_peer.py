@@ -20,8 +20,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from sim_core.analysis.oscillation import cycle_amplitude_frequency, decay_rate_frequency
-from sim_core.full_car import N_WHEELSETS, FullCarModel, static_equilibrium
-from sim_core.full_car_fast import simulate_fast
+from sim_core.bogie.full_car import N_WHEELSETS, FullCarModel, static_equilibrium
+from sim_core.bogie.full_car_fast import simulate_fast
 from sim_core.track.sinusoidal import SinusoidalTrack
 
 __all__ = ['SteppedBranch', 'shipped_state', 'stepped_branch', 'transient']

@@ -4,8 +4,8 @@
 and the contact (friction, elastic constants, creep law), with DYTSI's Cooperrider values
 (REFERENCE.md §4) as defaults, and the checks every field gets: a real number, positive unless
 zero is meaningful (``_ZERO_ALLOWED``), the secondary springs' height within [-1, 3] m, lengths
-in metres, ν in [0, 0.5), μ <= 1 and a known creep law. :class:`~sim_core.half_car.HalfCarParams`
-and :class:`~sim_core.full_car.FullCarParams` add their car body and their own fields.
+in metres, ν in [0, 0.5), μ <= 1 and a known creep law. :class:`~sim_core.bogie.half_car.HalfCarParams`
+and :class:`~sim_core.bogie.full_car.FullCarParams` add their car body and their own fields.
 """
 
 from dataclasses import dataclass, fields

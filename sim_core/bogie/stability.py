@@ -1,6 +1,6 @@
 """Stability of the half car: linear (Hopf) and nonlinear (fold) critical speeds, bifurcation data.
 
-*Linear critical speed.* The equations of :func:`~sim_core.half_car.reference_rhs` are linearised
+*Linear critical speed.* The equations of :func:`~sim_core.bogie.half_car.reference_rhs` are linearised
 numerically (central differences, step 1e-7 in every state) at the static equilibrium on straight
 track, A = ∂f/∂x (30 × 30), for each speed V. The stationary motion is stable while every
 eigenvalue λ of A with a frequency Im λ/2π in the lateral band (0.1 … 30 Hz; the ≈ 266 Hz Hertz
@@ -17,7 +17,7 @@ onto the equilibrium (amplitude below ``collapse_amplitude_m``) is the fold, the
 critical speed v_N. The ramp is quasi-static when the deceleration is small against the decay
 rate of the hunting near the fold; halve ``ramp_m_s2`` to check.
 
-Both vehicles, the half car (:mod:`sim_core.half_car`) and the full car (:mod:`sim_core.full_car`,
+Both vehicles, the half car (:mod:`sim_core.bogie.half_car`) and the full car (:mod:`sim_core.bogie.full_car`,
 whose lateral modes come from the antisymmetric block of A: :func:`lateral_states`), go through
 the same functions; each is integrated by its own compiled run.
 
@@ -31,10 +31,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from sim_core import full_car, full_car_fast, half_car, half_car_fast
+from sim_core.bogie import full_car, full_car_fast, half_car, half_car_fast
+from sim_core.bogie.full_car import FullCarModel
+from sim_core.bogie.half_car import HalfCarModel, HalfCarRun, RailTrack
 from sim_core.errors import ParameterError
-from sim_core.full_car import FullCarModel
-from sim_core.half_car import HalfCarModel, HalfCarRun, RailTrack
 from sim_core.track.sinusoidal import SinusoidalTrack
 from sim_core.validate import positive
 

@@ -1,0 +1,1 @@
+"""Single wheelsets: linear (lateral and vertical), exact kinematic, and nonlinear on tabulated contact."""
