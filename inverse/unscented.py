@@ -358,7 +358,9 @@ def unscented_smooth(
     if params.extra_sensors:
         rate = np.asarray(frame_yaw_rate_rad_s, dtype=np.float64)
         if rate.shape != y.shape or not np.all(np.isfinite(rate)):
-            raise EstimatorError(f'the measured frame_yaw_rate must be finite with shape {y.shape}')
+            raise EstimatorError(
+                f'the measured frame_yaw_rate must be finite with shape {y.shape}'
+            )
         extra = rate[:, None]
     f = UnscentedFilter(params, float(y[0]), float(psi[0]))
     layout = f.layout

@@ -47,7 +47,6 @@ from vmv.estimators import (
     BatchEstimate,
     alignment_response,
     batch_estimate,
-    estimator_names,
     extra_measured,
     nis_health,
     scored_names,

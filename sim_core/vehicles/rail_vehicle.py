@@ -16,16 +16,16 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from sim_core.contact.geometry import build_contact_geometry
-from sim_core.contact.profiles import rail_60e1, wheel_s1002
-from sim_core.contact.table import load_rsgeo_table
-from sim_core.errors import SimulationError
-from sim_core.half_car import (
+from sim_core.bogie.half_car import (
     HalfCarContact,
     HalfCarParams,
     contact_from_geometry,
     contact_from_rsgeo,
 )
+from sim_core.contact.geometry import build_contact_geometry
+from sim_core.contact.profiles import rail_60e1, wheel_s1002
+from sim_core.contact.table import load_rsgeo_table
+from sim_core.errors import SimulationError
 from sim_core.run import RunParams, RunRecord, VehicleHealth
 from sim_core.sensor import AxleSensor
 from sim_core.track.sinusoidal import RailGeometry
@@ -193,7 +193,7 @@ def body_acceleration(
     """Lateral acceleration q̈_dof (n,) [m/s²] of a wheelset at the state rows (n, states): its
     row of the equations of motion, the suspension (Q0 - K q - C q̇) plus the lateral contact
     forces of its wheels, from ``loads`` (n, wheel (left, right), [Y, Q, N]) with Y the rail's
-    lateral force toward the track centre (:func:`sim_core.half_car.reference_rhs`'s
+    lateral force toward the track centre (:func:`sim_core.bogie.half_car.reference_rhs`'s
     convention: the wheelset's lateral force is Y_right - Y_left)."""
     n_dof = model.mass.size
     q, rates = rows[:, :n_dof], rows[:, n_dof : 2 * n_dof]

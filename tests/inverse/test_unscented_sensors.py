@@ -58,4 +58,6 @@ def test_the_smoother_refuses_a_sensor_it_cannot_model() -> None:
 
     scenario = load_scenario(REPO / 'config/cases/german_low_30_half_car_sensors.yaml')
     with pytest.raises(EstimatorError, match='uses the frame yaw rate only'):
-        unscented_params(estimator_context(scenario), extra_sensors=('axlebox_lateral_acceleration',))
+        unscented_params(
+            estimator_context(scenario), extra_sensors=('axlebox_lateral_acceleration',)
+        )

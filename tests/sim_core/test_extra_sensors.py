@@ -11,7 +11,7 @@ import pytest
 
 from inverse.metrics import sinusoid_amplitude
 from sim_core import AxleSensor, RailGeometry
-from sim_core.half_car import STATE_NAMES, reference_rhs
+from sim_core.bogie.half_car import STATE_NAMES, reference_rhs
 from sim_core.sensor_stream import SensorStream
 from vmv.scenario import Scenario, load_scenario, scenario_from_flat
 
@@ -167,7 +167,7 @@ def test_enabling_the_extra_sensors_leaves_the_base_measurement_unchanged() -> N
 def test_full_car_sensors_sit_on_the_measuring_wheelset_and_its_bogie() -> None:
     """Wheelset 3 measures: the gyro is on frame 2, the accelerometer on wheelset 3's axle box
     (both against central differences of the simulated states)."""
-    from sim_core.full_car import STATE_NAMES as FULL_NAMES
+    from sim_core.bogie.full_car import STATE_NAMES as FULL_NAMES
 
     base = load_scenario(REPO / 'config/cases/dytsi_full_car.yaml')
     scenario = scenario_from_flat(
