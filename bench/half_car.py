@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from sim_core import half_car_loops
+from sim_core import half_car_imex, half_car_loops
 from sim_core.contact_table import load_rsgeo_table
 from sim_core.half_car import (
     HalfCarModel,
@@ -58,7 +58,12 @@ def main(argv: list[str] | None = None) -> int:
     track = SinusoidalTrack(
         alignment_wavelength_m=20.0, alignment_amplitude_m=0.002, run_in_m=20.0
     )
-    loop = half_car_loops.integrate_rosw_run if args.method == 'rosenbrock_w' else _integrate
+    loops: dict[str, Any] = {
+        'dormand_prince': _integrate,
+        'rosenbrock_w': half_car_loops.integrate_rosw_run,
+        'imex': half_car_imex.integrate_imex_run,
+    }
+    loop = loops[args.method]
     hits_before = sum(loop.stats.cache_hits.values())
     warm_up_s = warm_up(model, x0, args.method)
     from_cache = sum(loop.stats.cache_hits.values()) > hits_before

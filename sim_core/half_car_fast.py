@@ -73,7 +73,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from sim_core import half_car_kernel, half_car_loops
+from sim_core import half_car_imex, half_car_kernel, half_car_loops
 from sim_core.errors import ParameterError
 from sim_core.half_car import (
     CREEP_LAWS,
@@ -98,7 +98,7 @@ if half_car_kernel.VERSION != _KERNEL_VERSION:
 __all__ = ['JACOBIAN_EVERY', 'METHODS', 'simulate_fast', 'warm_up']
 
 #: Integrators of :func:`simulate_fast` (the first is the default).
-METHODS = ('dormand_prince', 'rosenbrock_w')
+METHODS = ('dormand_prince', 'rosenbrock_w', 'imex')
 #: Steps between refreshes of the wheelsets' Jacobian blocks of ``rosenbrock_w`` (and after a
 #: rejected step).
 JACOBIAN_EVERY = 8
@@ -461,9 +461,9 @@ def simulate_fast(
     x0: Array,
     spacing_m: float = 0.25,
     accel_m_s2: float = 0.0,
-    rtol: float = 1e-6,
+    rtol: float | None = None,
     atol: float | Array | None = None,
-    max_step_s: float = 5e-3,
+    max_step_s: float | None = None,
     max_steps: int = 50_000_000,
     track_spacing_m: float = 0.05,
     method: str = 'dormand_prince',
@@ -482,8 +482,14 @@ def simulate_fast(
     if method not in METHODS:
         raise ParameterError(f'method must be one of {METHODS}, got {method!r}')
     x, duration = validate_run(model, x0, speed_m_s, distance_m, spacing_m, accel_m_s2)
+    imex = method == 'imex'
+    if rtol is None:
+        rtol = half_car_imex.DEFAULT_RTOL if imex else 1e-6
     positive('rtol', rtol)
-    tolerance = state_atol() if atol is None else atol
+    default_atol = half_car_imex.default_atol if imex else state_atol
+    tolerance = default_atol() if atol is None else atol
+    if max_step_s is None:
+        max_step_s = half_car_imex.MAX_STEP_S if imex else 5e-3
     atol_vector = np.broadcast_to(np.asarray(tolerance, dtype=np.float64), (N_STATE,)).copy()
     if not np.all(np.isfinite(atol_vector) & (atol_vector > 0.0)):
         raise ParameterError(f'atol must be > 0 (a float or one value per state), got {atol!r}')
@@ -495,7 +501,7 @@ def simulate_fast(
     out = np.zeros((n_out, N_STATE))
     stacked = np.hstack([model.stiffness, model.damping])
     nz_row, nz_col = np.nonzero(stacked)
-    if method == 'rosenbrock_w':
+    if method != 'dormand_prince':
         bundle = (
             model.mass, np.searchsorted(nz_row, np.arange(N_DOF + 1)).astype(np.int64),
             nz_col.astype(np.int64), stacked[nz_row, nz_col].copy(), model.static_load,
@@ -503,10 +509,17 @@ def simulate_fast(
             1.0 / c.step_m, par, trk, float(speed_m_s), float(accel_m_s2), rails, rail_s0,
             1.0 / track_spacing_m,
         )  # fmt: skip
-        written, reason, t_stop, s_stop, steps, nfev = half_car_loops.integrate_rosw_run(
-            x, bundle, duration, float(spacing_m), out, float(rtol), atol_vector,
-            float(max_step_s), int(max_steps), _WHEELSET_INDEX, JACOBIAN_EVERY,
-        )  # fmt: skip
+        common = (x, bundle, duration, float(spacing_m), out, float(rtol), atol_vector,
+                  float(max_step_s), int(max_steps), _WHEELSET_INDEX)  # fmt: skip
+        if imex:
+            written, reason, t_stop, s_stop, steps, nfev = half_car_imex.integrate_imex_run(
+                *common, half_car_imex.JACOBIAN_EVERY, half_car_imex.kink_cells(c),
+                half_car_imex.CELLS_PER_STEP,
+            )  # fmt: skip
+        else:
+            written, reason, t_stop, s_stop, steps, nfev = half_car_loops.integrate_rosw_run(
+                *common, JACOBIAN_EVERY
+            )
         states = out[:written]
         loads = np.zeros((written, 2, 2, 3))
         if written:

@@ -13,7 +13,8 @@ derailment (Y/Q above Nadal's limit over ``nadal_window_m``). The onset of each 
 inside the step by bisection on the cubic Hermite interpolant of the step (states and
 derivatives at both ends), so an event is placed to ≈ 2⁻³⁰ of a step whatever the step size;
 rows after the event are not written. Returns (rows written, reason index, t_stop, s_stop,
-steps, evaluations).
+steps, evaluations). :func:`rhs_at`, :func:`events`, :func:`start` and :func:`time_at` are
+shared with the IMEX loop of :mod:`sim_core.half_car_imex`.
 """
 
 import math
@@ -25,7 +26,10 @@ from numpy.typing import NDArray
 
 from sim_core import half_car_kernel, integrate_rosw
 
-__all__ = ['integrate_rosw_run', 'row_loads']
+__all__ = ['VERSION', 'events', 'integrate_rosw_run', 'rhs_at', 'row_loads', 'start', 'time_at']
+
+#: Bump on any change of the compiled functions below (callers check it against their copy).
+VERSION = 1
 
 Array = NDArray[np.float64]
 
@@ -43,7 +47,7 @@ _FLAGS = {'nsz', 'arcp', 'contract', 'afn', 'reassoc'}  # fast-math, keeping the
 
 
 @njit(cache=True, error_model='numpy', fastmath=_FLAGS, inline='always')
-def _rhs(t: float, x: Array, m: Any, out: Array, forces: Array, diag: Array) -> None:
+def rhs_at(t: float, x: Array, m: Any, out: Array, forces: Array, diag: Array) -> None:
     """The half car's derivative at (t, x) (:func:`sim_core.half_car_kernel.rhs`)."""
     half_car_kernel.rhs(
         t, x, m[0], m[1], m[2], m[3], m[4], m[7], m[8], m[9], m[10], m[11], m[12], m[13], m[14],
@@ -52,7 +56,7 @@ def _rhs(t: float, x: Array, m: Any, out: Array, forces: Array, diag: Array) -> 
 
 
 @njit(cache=True, error_model='numpy', fastmath=_FLAGS, inline='always')
-def _time_at(s_m: float, v0: float, acc: float) -> float:
+def time_at(s_m: float, v0: float, acc: float) -> float:
     """Time at which the leading wheelset reaches s_m."""
     if acc == 0.0:
         return s_m / v0
@@ -102,7 +106,7 @@ def _onset(
 
 
 @njit(cache=True, error_model='numpy', fastmath=_FLAGS, inline='always')
-def _events(
+def events(
     t: float, h: float, x: Array, f0: Array, x1: Array, f1: Array, diag1: Array, m: Any,
     starts: Array,
 ) -> tuple[int, float]:  # fmt: skip
@@ -132,9 +136,9 @@ def _events(
 
 
 @njit(cache=True, error_model='numpy', fastmath=_FLAGS)
-def _start(x: Array, m: Any, f0: Array, forces: Array, diag: Array, starts: Array) -> int:
+def start(x: Array, m: Any, f0: Array, forces: Array, diag: Array, starts: Array) -> int:
     """Derivative and contact at the initial state; the reason if an event holds already."""
-    _rhs(0.0, x, m, f0, forces, diag)
+    rhs_at(0.0, x, m, f0, forces, diag)
     climb, lifted, over = _flags(diag, m[10])
     starts[0] = 0.0 if lifted else -1.0
     starts[1] = 0.0 if over else -1.0
@@ -164,7 +168,7 @@ def integrate_rosw_run(
     lu, piv = np.zeros((2, 5, 5)), np.zeros((2, 5), dtype=np.int64)
     starts = np.zeros(2)
     v0, acc = m[12], m[13]
-    reason = _start(x, m, f0, forces, diag, starts)
+    reason = start(x, m, f0, forces, diag, starts)
     nfev, written, steps, t = 1, 0, 0, 0.0
     if out.shape[0] > 0:
         out[0, :] = x
@@ -192,14 +196,14 @@ def integrate_rosw_run(
                     integrate_rosw.stage_rhs(f0, f_t, u, 0, h, right)
                 else:
                     dt = integrate_rosw.stage_state(x, u, stage, h, xs)
-                    _rhs(t + dt, xs, m, fs, forces_s, diag_s)
+                    rhs_at(t + dt, xs, m, fs, forces_s, diag_s)
                     nfev += 1
                     integrate_rosw.stage_rhs(fs, f_t, u, stage, h, right)
                 integrate_rosw.solve_blocks(jac, 4, lu, piv, index, h, right, u[stage])
             integrate_rosw.combine(x, u, x1, err)
             norm = integrate_rosw.error_norm(err, x, x1, rtol, atol)
         if norm <= 1.0:
-            _rhs(t + h, x1, m, f1, forces1, diag1)
+            rhs_at(t + h, x1, m, f1, forces1, diag1)
             nfev += 1
             if not np.all(np.isfinite(f1)):
                 norm = np.inf
@@ -211,15 +215,15 @@ def integrate_rosw_run(
                 reason = 5 if math.isfinite(norm) else 4
                 break
             continue
-        reason, stop_s = _events(t, h, x, f0, x1, f1, diag1, m, starts)
+        reason, stop_s = events(t, h, x, f0, x1, f1, diag1, m, starts)
         s_new = v0 * (t + h) + 0.5 * acc * (t + h) ** 2
         while written < out.shape[0] and written * s_spacing <= min(s_new * (1 + 1e-13), stop_s):
-            theta = min(max((_time_at(written * s_spacing, v0, acc) - t) / h, 0.0), 1.0)
+            theta = min(max((time_at(written * s_spacing, v0, acc) - t) / h, 0.0), 1.0)
             integrate_rosw.hermite(x, f0, x1, f1, h, theta, out[written], 0)
             written += 1
         steps += 1
         if reason != 0:
-            t = _time_at(stop_s, v0, acc)
+            t = time_at(stop_s, v0, acc)
             break
         x[:] = x1
         f0[:] = f1
@@ -238,7 +242,7 @@ def row_loads(states: Array, t_s: Array, m: Any, loads: Array) -> None:
     forces = np.zeros((2, 5))
     diag = np.zeros((2, 2, 5))
     for r in range(states.shape[0]):
-        _rhs(t_s[r], states[r], m, f, forces, diag)
+        rhs_at(t_s[r], states[r], m, f, forces, diag)
         for i in range(2):
             for side in range(2):
                 for c in range(3):

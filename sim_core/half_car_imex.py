@@ -1,0 +1,350 @@
+"""Compiled implicit–explicit (IMEX) loop of the half car, ``method='imex'`` of
+:func:`sim_core.half_car_fast.simulate_fast`.
+
+The method is the additive Runge–Kutta pair ARK4(3)6L[2]SA of Kennedy & Carpenter (2003,
+Appl. Numer. Math. 44, 139-181): order 4 with an embedded order 3, six stages, the implicit part
+an L-stable, stiffly accurate ESDIRK with γ = 1/4, the explicit part an ERK with the same weights.
+It is applied to the exact split f = f_E + f_I of the half car's right-hand side with the
+linear implicit part f_I(x) = W (x - x_n): W is the Jacobian of each wheelset's own states (the
+blocks of :func:`sim_core.half_car_kernel.jacobian_blocks`, which hold every stiff contact mode:
+spin creep, Hertz vertical and roll, creep-damped lateral and yaw) and f_E = f - f_I the rest.
+Because the split is exact, the order does not depend on how well W approximates the
+Jacobian (unlike a Rosenbrock–W method's): W only has to take the stiff modes out of the
+explicit part. Each stage is one linear solve (I - hγW) D_i = h Σ_j (a^E_ij f_E,j + a^I_ij f_I,j)
+per wheelset block and one right-hand side; six right-hand sides per step (five stages and
+the end, which is the next step's first stage). The error estimate is filtered through
+(I - hγW)⁻¹ (Hairer & Wanner's remedy for an embedded method that does not damp stiff modes).
+
+Contact-table kinks. The contact is a table interpolated linearly on a 10 µm grid; where the
+contact point jumps (two-point contact, the flange root) its columns bend sharply over a few
+cells, and a step that straddles such a bend makes an error of order h whatever the method
+(measured: with fixed steps of 1, 2, 4 ms the lateral error is 1.2e-7, 4.7e-7, 9.0e-7 m).
+:func:`kink_cells` marks those cells; before each step every wheel's distance to the next marked
+cell along its relative velocity limits the step, so that a step ends where a bend begins, and
+inside marked cells a step moves a wheel by at most ``cells_per_step`` cells.
+
+``m`` bundles the model as in :mod:`sim_core.half_car_loops` (whose event location, start and
+output helpers this loop shares). Returns (rows written, reason index, t_stop, s_stop, steps,
+evaluations); a Jacobian refresh counts as 16 evaluations.
+"""
+
+import math
+from typing import Any
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+from sim_core import half_car_kernel, half_car_loops, integrate_rosw
+from sim_core.half_car import HalfCarContact, state_atol
+
+__all__ = [
+    'CELLS_PER_STEP',
+    'DEFAULT_RTOL',
+    'JACOBIAN_EVERY',
+    'KINK_FACTOR',
+    'MAX_STEP_S',
+    'default_atol',
+    'integrate_imex_run',
+    'kink_cells',
+    'tableau',
+]
+
+Array = NDArray[np.float64]
+
+# numba keys the cache of this file's functions on this file only: a change of a compiled callee
+# must come with its new VERSION here (the check below fails until it does).
+_CALLEE_VERSIONS = (
+    ('half_car_kernel', 5, half_car_kernel.VERSION),
+    ('half_car_loops', 1, half_car_loops.VERSION),
+    ('integrate_rosw', 2, integrate_rosw.VERSION),
+)
+for _name, _expected, _actual in _CALLEE_VERSIONS:
+    if _expected != _actual:
+        raise ImportError(f'sim_core.half_car_imex: set the VERSION of {_name} here to {_actual}')
+
+_FLAGS = {'nsz', 'arcp', 'contract', 'afn', 'reassoc'}  # fast-math, keeping the NaN/Inf checks
+
+#: A table node is a kink where the second difference of one of its columns exceeds this many
+#: times that column's median second difference (:func:`kink_cells`).
+KINK_FACTOR = 10000.0
+#: Steps between refreshes of W (and after a rejection).
+JACOBIAN_EVERY = 8
+#: Cells a wheel may move per step inside a kink.
+CELLS_PER_STEP = 5.0
+#: Default relative tolerance of ``imex`` (with :func:`default_atol`; see the module doc of
+#: :mod:`sim_core.half_car_fast` for the measurements behind both).
+DEFAULT_RTOL = 3e-5
+#: Default longest step of ``imex`` [s].
+MAX_STEP_S = 1.2e-2
+
+_GAMMA = 0.25
+
+
+def tableau() -> dict[str, Array]:
+    """ARK4(3)6L[2]SA: explicit a_e, implicit a_i (6, 6), nodes c, weights b, embedded b_hat."""
+    a_e = np.zeros((6, 6))
+    a_e[1, 0] = 0.5
+    a_e[2, :2] = [13861 / 62500, 6889 / 62500]
+    a_e[3, :3] = [
+        -116923316275 / 2393684061468,
+        -2731218467317 / 15368042101831,
+        9408046702089 / 11113171139209,
+    ]
+    a_e[4, :4] = [
+        -451086348788 / 2902428689909,
+        -2682348792572 / 7519795681897,
+        12662868775082 / 11960479115383,
+        3355817975965 / 11060851509271,
+    ]
+    a_e[5, :5] = [
+        647845179188 / 3216320057751,
+        73281519250 / 8382639484533,
+        552539513391 / 3454668386233,
+        3354512671639 / 8306763924573,
+        4040 / 17871,
+    ]
+    b = np.array([82889 / 524892, 0.0, 15625 / 83664, 69875 / 102672, -2260 / 8211, _GAMMA])
+    a_i = np.zeros((6, 6))
+    a_i[1, :2] = [_GAMMA, _GAMMA]
+    a_i[2, :3] = [8611 / 62500, -1743 / 31250, _GAMMA]
+    a_i[3, :4] = [5012029 / 34652500, -654441 / 2922500, 174375 / 388108, _GAMMA]
+    a_i[4, :5] = [
+        15267082809 / 155376265600,
+        -71443401 / 120774400,
+        730878875 / 902184768,
+        2285395 / 8070912,
+        _GAMMA,
+    ]
+    a_i[5] = b
+    b_hat = np.array(
+        [
+            4586570599 / 29645900160,
+            0.0,
+            178811875 / 945068544,
+            814220225 / 1159782912,
+            -3700637 / 11593932,
+            61727 / 225920,
+        ]
+    )
+    c = np.array([0.0, 0.5, 83 / 250, 31 / 50, 17 / 20, 1.0])
+    return {'a_e': a_e, 'a_i': a_i, 'c': c, 'b': b, 'b_hat': b_hat}
+
+
+_T = tableau()
+_AE, _AI, _C, _B = _T['a_e'], _T['a_i'], _T['c'], _T['b']
+_BE = _T['b'] - _T['b_hat']
+for _table in (_AE, _AI, _C, _B, _BE):
+    _table.flags.writeable = False
+
+
+def default_atol() -> Array:
+    """Absolute tolerances (30,) of ``imex``: 3e-8 on positions [m, rad], 3e-5 on rates [m/s,
+    rad/s], 1e-4 rad/s on the wheelsets' vertical, roll and yaw rates and 1e-2 rad/s on β.
+
+    Those fast states are the stiff contact modes, which the L-stable implicit part damps
+    instead of resolving; their looser tolerances let the step follow the lateral motion.
+    """
+    atol = state_atol(3e-8, 3e-5)
+    for i in range(2):
+        atol[14 + 4 * i + 1 : 14 + 4 * i + 4] = 1e-4
+    atol[28:] = 1e-2
+    return atol
+
+
+def kink_cells(contact: HalfCarContact, factor: float = KINK_FACTOR) -> NDArray[np.uint8]:
+    """(2, n - 1) flags of the table cells of each wheel (left, right) next to a kink node, a
+    node where a column's second difference exceeds ``factor`` times its median."""
+    flags = np.zeros((2, contact.left.shape[0] - 1), dtype=np.uint8)
+    for side, table in enumerate((contact.left, contact.right)):
+        node = np.zeros(table.shape[0], dtype=bool)
+        for col in range(table.shape[1]):
+            second = np.abs(np.diff(table[:, col], 2))
+            floor = max(float(np.median(second)), 1e-12 * float(np.max(np.abs(table[:, col]))))
+            node[1:-1] |= second > factor * floor
+        (k,) = np.nonzero(node)
+        flags[side, k[k < flags.shape[1]]] = 1
+        flags[side, k[k > 0] - 1] = 1
+    return flags
+
+
+@njit(cache=True, error_model='numpy', fastmath=_FLAGS)
+def _kink_limit(t: float, x: Array, h: float, m: Any, rough: Any, cells: float) -> float:
+    """The step from (t, x) no longer than h that ends where a wheel enters a kink cell, or moves
+    it by ``cells`` cells inside one (relative velocities at t)."""
+    par, trk, v0, acc = m[10], m[11], m[12], m[13]
+    u0, inv_step = m[8], m[9]
+    n_cell = rough.shape[1]
+    s_lead = v0 * t + 0.5 * acc * t * t
+    v = v0 + acc * t
+    limit = h
+    for i in range(2):
+        s_i = s_lead - i * par[5]
+        left, right = half_car_kernel.rails_at(s_i, trk, m[14], m[15], m[16])
+        left2, right2 = half_car_kernel.rails_at(s_i + 1e-3, trk, m[14], m[15], m[16])
+        for side in range(2):
+            rail = left if side == 0 else right
+            rail_rate = v * ((left2 if side == 0 else right2) - rail) * 1e3
+            pos = (x[4 * i] - rail - u0) * inv_step
+            rate = (x[14 + 4 * i] - rail_rate) * inv_step  # cells per second
+            speed = abs(rate)
+            if speed * limit <= 0.5:
+                continue
+            k = min(max(math.floor(pos), 0), n_cell - 1)
+            if rough[side, k]:
+                limit = min(limit, cells / speed)
+                continue
+            direction = 1 if rate > 0.0 else -1
+            for j in range(1, int(speed * limit) + 2):
+                kk = k + direction * j
+                if kk < 0 or kk >= n_cell:
+                    break
+                if rough[side, kk]:
+                    distance = abs((kk if direction > 0 else kk + 1) - pos)
+                    limit = min(limit, max(distance, 0.5 * cells) / speed)
+                    break
+    return limit
+
+
+@njit(cache=True, error_model='numpy', fastmath=_FLAGS, inline='always')
+def _interpolate(
+    x0: Array, f0: Array, x1: Array, f1: Array, h: float, theta: float, out: Array
+) -> None:
+    """The state at t0 + θh: quintic Hermite in the positions q (their rates and accelerations
+    q̇, q̈ are states and derivatives at both ends), cubic Hermite in the other states."""
+    t2 = theta * theta
+    t3 = t2 * theta
+    t4 = t3 * theta
+    t5 = t4 * theta
+    q0 = 1.0 - 10.0 * t3 + 15.0 * t4 - 6.0 * t5
+    q1 = 10.0 * t3 - 15.0 * t4 + 6.0 * t5
+    d0 = theta - 6.0 * t3 + 8.0 * t4 - 3.0 * t5
+    d1 = -4.0 * t3 + 7.0 * t4 - 3.0 * t5
+    a0 = 0.5 * t2 - 1.5 * t3 + 1.5 * t4 - 0.5 * t5
+    a1 = 0.5 * t3 - t4 + 0.5 * t5
+    hh = h * h
+    for j in range(14):
+        out[j] = (
+            q0 * x0[j] + q1 * x1[j] + h * (d0 * x0[14 + j] + d1 * x1[14 + j])
+            + hh * (a0 * f0[14 + j] + a1 * f1[14 + j])
+        )  # fmt: skip
+    c00 = (1.0 + 2.0 * theta) * (1.0 - theta) ** 2
+    c10 = theta * (1.0 - theta) ** 2
+    c01 = t2 * (3.0 - 2.0 * theta)
+    c11 = t2 * (theta - 1.0)
+    for j in range(14, x0.shape[0]):
+        out[j] = c00 * x0[j] + h * c10 * f0[j] + c01 * x1[j] + h * c11 * f1[j]
+
+
+@njit(cache=True, error_model='numpy', fastmath=_FLAGS)
+def integrate_imex_run(
+    x0: Array, m: Any, t_end: float, s_spacing: float, out: Array, rtol: float, atol: Array,
+    h_max: float, max_steps: int, index: NDArray[np.int64], jacobian_every: int, rough: Any,
+    cells: float,
+) -> tuple[int, int, float, float, int, int]:  # fmt: skip
+    """ARK4(3)6L[2]SA from x0 over [0, t_end], rows of ``out`` at s = k ``s_spacing``; W
+    refreshed every ``jacobian_every`` steps and after a rejection (see the module doc)."""
+    n = 30  # literal sizes, and the tableau as frozen globals, let the stage loops unroll
+    x, x1, xs = x0.copy(), np.empty(n), np.empty(n)
+    f0, f1, right, d, err = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    fk, fi = np.zeros((6, n)), np.zeros((6, n))  # f and f_I = W D at the stages
+    forces, forces1, forces_s = np.zeros((2, 5)), np.zeros((2, 5)), np.zeros((2, 5))
+    diag, diag1, diag_s = np.zeros((2, 2, 5)), np.zeros((2, 2, 5)), np.zeros((2, 2, 5))
+    jac, f_t = np.zeros((2, 9, 9)), np.zeros(n)
+    lu, piv = np.zeros((2, 5, 5)), np.zeros((2, 5), dtype=np.int64)
+    starts = np.zeros(2)
+    v0, acc = m[12], m[13]
+    reason = half_car_loops.start(x, m, f0, forces, diag, starts)
+    nfev, written, steps, t = 1, 0, 0, 0.0
+    if out.shape[0] > 0:
+        out[0, :] = x
+        written = 1
+    if reason != 0:
+        return written, reason, 0.0, 0.0, 0, nfev
+    h_ctrl = min(1e-3, h_max, t_end)  # the controller's step; a kink may shorten the next one
+    err_old, controlled, age = 1.0, False, jacobian_every
+    # solve_blocks inverts I/(h_w γ_w) - W with ROS34PW2's γ_w: h_w makes h_w γ_w = h γ
+    ratio = _GAMMA / integrate_rosw.GAMMA
+    h_factored = -1.0  # the h of the current factorisation (-1: none)
+    factored = False
+    while t < t_end * (1.0 - 1e-14):
+        if steps >= max_steps:
+            reason = 5
+            break
+        h = _kink_limit(t, x, min(h_ctrl, t_end - t), m, rough, cells)
+        if age >= jacobian_every:
+            half_car_kernel.jacobian_blocks(
+                t, x, forces, m[0], m[5], m[6], m[7], m[8], m[9], m[10], m[11], v0, acc,
+                m[14], m[15], m[16], index, jac, f_t,
+            )  # fmt: skip
+            nfev += 16
+            age = 0
+            h_factored = -1.0
+        norm = np.inf
+        if h != h_factored:
+            factored = integrate_rosw.factor_blocks(jac, 4, h * ratio, lu, piv)
+            h_factored = h
+        if factored:
+            inv_hg = 1.0 / (h * _GAMMA)
+            fk[0, :] = f0
+            fi[0, :] = 0.0
+            for stage in range(1, 6):
+                for j in range(n):  # right side of (I/(hγ) - W) D = Σ (a_e f_E + a_i f_I) / γ
+                    s = 0.0
+                    for k in range(stage):
+                        s += _AE[stage, k] * (fk[k, j] - fi[k, j]) + _AI[stage, k] * fi[k, j]
+                    right[j] = s / _GAMMA
+                integrate_rosw.solve_blocks(jac, 4, lu, piv, index, h * ratio, right, d)
+                for j in range(n):  # f_I = W D = D/(hγ) - right, from the solved system
+                    fi[stage, j] = d[j] * inv_hg - right[j]
+                    xs[j] = x[j] + d[j]
+                half_car_loops.rhs_at(t + _C[stage] * h, xs, m, fk[stage], forces_s, diag_s)
+                nfev += 1
+            for j in range(n):
+                s_new = 0.0
+                e_j = 0.0
+                for k in range(6):
+                    s_new += _B[k] * fk[k, j]
+                    e_j += _BE[k] * fk[k, j]
+                x1[j] = x[j] + h * s_new
+                right[j] = e_j / _GAMMA  # filtered: (I - hγW)⁻¹ h Σ (b - b̂) f
+            integrate_rosw.solve_blocks(jac, 4, lu, piv, index, h * ratio, right, err)
+            norm = integrate_rosw.error_norm(err, x, x1, rtol, atol)
+        if norm <= 1.0:
+            half_car_loops.rhs_at(t + h, x1, m, f1, forces1, diag1)
+            nfev += 1
+            if not np.all(np.isfinite(f1)):
+                norm = np.inf
+        if not norm <= 1.0:  # rejected or not finite: retry smaller, with a fresh W
+            h_ctrl = h * (max(0.2, 0.9 * norm ** (-0.25)) if math.isfinite(norm) else 0.1)
+            controlled = False
+            age = jacobian_every if age > 0 else age
+            if h_ctrl < 1e-10:
+                reason = 5 if math.isfinite(norm) else 4
+                break
+            continue
+        reason, stop_s = half_car_loops.events(t, h, x, f0, x1, f1, diag1, m, starts)
+        s_end = v0 * (t + h) + 0.5 * acc * (t + h) ** 2
+        while written < out.shape[0] and written * s_spacing <= min(s_end * (1 + 1e-13), stop_s):
+            theta = (half_car_loops.time_at(written * s_spacing, v0, acc) - t) / h
+            _interpolate(x, f0, x1, f1, h, min(max(theta, 0.0), 1.0), out[written])
+            written += 1
+        steps += 1
+        if reason != 0:
+            t = half_car_loops.time_at(stop_s, v0, acc)
+            break
+        x[:] = x1
+        f0[:] = f1
+        forces[:, :] = forces1
+        t += h
+        age += 1
+        if h < h_ctrl:  # shortened by a kink: the controller's step stands
+            continue
+        # PI control (Gustafsson) on the order-3 estimate
+        e = max(norm, 1e-10)
+        fac = 0.9 * e ** (-0.25)
+        if controlled:
+            fac = 0.9 * e ** (-0.7 / 4.0) * max(err_old, 1e-10) ** (0.4 / 4.0)
+        h_ctrl = min(h * min(5.0, max(0.2, fac)), h_max)
+        err_old, controlled = norm, True
+    return written, reason, t, v0 * t + 0.5 * acc * t * t, steps, nfev
