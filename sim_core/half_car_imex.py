@@ -25,7 +25,7 @@ inside marked cells a step moves a wheel by at most ``cells_per_step`` cells.
 
 ``m`` bundles the model as in :mod:`sim_core.half_car_loops` (whose event location, start and
 output helpers this loop shares). Returns (rows written, reason index, t_stop, s_stop, steps,
-evaluations); a Jacobian refresh counts as 16 evaluations.
+evaluations); a refresh of W counts as 9 evaluations (18 wheelset contacts).
 """
 
 import math
@@ -237,6 +237,101 @@ def _interpolate(
 
 
 @njit(cache=True, error_model='numpy', fastmath=_FLAGS)
+def _stiff_blocks(t: float, x: Array, forces: Array, m: Any, index: Any, jac: Array) -> None:
+    """W: jac (2, 9, 9), each wheelset's Jacobian in its own states (y, z, φ, ψ, their rates,
+    β), the contact by forward differences of :func:`sim_core.half_car_kernel.wheelset_forces`
+    (steps 1e-8 on positions, 1e-6 on rates and β) plus the exact suspension terms within the
+    block; ``forces`` are those at (t, x). An ARK's order does not depend on W (module doc)."""
+    mass, stiffness, damping = m[0], m[5], m[6]
+    probe = x.copy()
+    moved = np.empty((2, 5))
+    scratch = np.empty((2, 2, 5))
+    for i in range(2):
+        for r in range(9):
+            for c in range(9):
+                jac[i, r, c] = 0.0
+        for r in range(4):
+            jac[i, r, 4 + r] = 1.0
+            d = 4 * i + r
+            for c in range(4):
+                jac[i, 4 + r, c] = -stiffness[d, 4 * i + c] / mass[d]
+                jac[i, 4 + r, 4 + c] = -damping[d, 4 * i + c] / mass[d]
+        for c in range(9):
+            delta = 1e-8 if c < 4 else 1e-6
+            j = index[i, c]
+            probe[j] = x[j] + delta
+            half_car_kernel.wheelset_forces(
+                i, t, probe, m[7], m[8], m[9], m[10], m[11], m[12], m[13], m[14], m[15], m[16],
+                moved, scratch,
+            )  # fmt: skip
+            probe[j] = x[j]
+            for r in range(4):
+                jac[i, 4 + r, c] += (moved[i, r] - forces[i, r]) / delta / mass[4 * i + r]
+            jac[i, 8, c] = (moved[i, 4] - forces[i, 4]) / delta
+
+
+@njit(cache=True, error_model='numpy', fastmath=_FLAGS)
+def _invert_blocks(jac: Array, hg: float, inv: Array) -> bool:
+    """inv[b] = the inverse of each block's reduced I/(hγ) - W_b (positions eliminated, as in
+    :func:`sim_core.integrate_rosw.factor_blocks`), by Gauss–Jordan with partial pivoting;
+    False if one is singular."""
+    sigma = 1.0 / hg
+    work = np.empty((5, 10))
+    for b in range(2):
+        for r in range(5):
+            for c in range(5):
+                work[r, c] = -jac[b, 4 + r, 4 + c] - (jac[b, 4 + r, c] * hg if c < 4 else 0.0)
+                work[r, 5 + c] = 1.0 if r == c else 0.0
+            work[r, r] += sigma
+        for k in range(5):
+            p = k
+            for r in range(k + 1, 5):
+                if abs(work[r, k]) > abs(work[p, k]):
+                    p = r
+            if work[p, k] == 0.0 or not np.isfinite(work[p, k]):
+                return False
+            if p != k:
+                for c in range(10):
+                    work[k, c], work[p, c] = work[p, c], work[k, c]
+            pivot = 1.0 / work[k, k]
+            for c in range(10):
+                work[k, c] *= pivot
+            for r in range(5):
+                if r != k:
+                    factor = work[r, k]
+                    for c in range(10):
+                        work[r, c] -= factor * work[k, c]
+        for r in range(5):
+            for c in range(5):
+                inv[b, r, c] = work[r, 5 + c]
+    return True
+
+
+@njit(cache=True, error_model='numpy', fastmath=_FLAGS, inline='always')
+def _solve(
+    jac: Array, inv: Array, index: NDArray[np.int64], hg: float, rhs: Array, out: Array,
+    reduced: Array,
+) -> None:  # fmt: skip
+    """out = (I/(hγ) - W)⁻¹ rhs with the inverses of :func:`_invert_blocks` (the states outside
+    the blocks, where W = 0: hγ rhs); ``reduced`` (5,) is scratch."""
+    for j in range(30):
+        out[j] = hg * rhs[j]
+    for b in range(2):
+        for r in range(5):  # the positions eliminated: u_q = hγ (r_q + u_v)
+            acc = rhs[index[b, 4 + r]]
+            for c in range(4):
+                acc += jac[b, 4 + r, c] * hg * rhs[index[b, c]]
+            reduced[r] = acc
+        for r in range(5):
+            acc = 0.0
+            for c in range(5):
+                acc += inv[b, r, c] * reduced[c]
+            out[index[b, 4 + r]] = acc
+        for c in range(4):
+            out[index[b, c]] = hg * (rhs[index[b, c]] + out[index[b, 4 + c]])
+
+
+@njit(cache=True, error_model='numpy', fastmath=_FLAGS)
 def integrate_imex_run(
     x0: Array, m: Any, t_end: float, s_spacing: float, out: Array, rtol: float, atol: Array,
     h_max: float, max_steps: int, index: NDArray[np.int64], jacobian_every: int, rough: Any,
@@ -250,8 +345,8 @@ def integrate_imex_run(
     fk, fi = np.zeros((6, n)), np.zeros((6, n))  # f and f_I = W D at the stages
     forces, forces1, forces_s = np.zeros((2, 5)), np.zeros((2, 5)), np.zeros((2, 5))
     diag, diag1, diag_s = np.zeros((2, 2, 5)), np.zeros((2, 2, 5)), np.zeros((2, 2, 5))
-    jac, f_t = np.zeros((2, 9, 9)), np.zeros(n)
-    lu, piv = np.zeros((2, 5, 5)), np.zeros((2, 5), dtype=np.int64)
+    jac = np.zeros((2, 9, 9))
+    inv, reduced = np.zeros((2, 5, 5)), np.zeros(5)
     starts = np.zeros(2)
     v0, acc = m[12], m[13]
     reason = half_car_loops.start(x, m, f0, forces, diag, starts)
@@ -263,8 +358,6 @@ def integrate_imex_run(
         return written, reason, 0.0, 0.0, 0, nfev
     h_ctrl = min(1e-3, h_max, t_end)  # the controller's step; a kink may shorten the next one
     err_old, controlled, age = 1.0, False, jacobian_every
-    # solve_blocks inverts I/(h_w γ_w) - W with ROS34PW2's γ_w: h_w makes h_w γ_w = h γ
-    ratio = _GAMMA / integrate_rosw.GAMMA
     h_factored = -1.0  # the h of the current factorisation (-1: none)
     factored = False
     while t < t_end * (1.0 - 1e-14):
@@ -273,30 +366,27 @@ def integrate_imex_run(
             break
         h = _kink_limit(t, x, min(h_ctrl, t_end - t), m, rough, cells)
         if age >= jacobian_every:
-            half_car_kernel.jacobian_blocks(
-                t, x, forces, m[0], m[5], m[6], m[7], m[8], m[9], m[10], m[11], v0, acc,
-                m[14], m[15], m[16], index, jac, f_t,
-            )  # fmt: skip
-            nfev += 16
+            _stiff_blocks(t, x, forces, m, index, jac)
+            nfev += 9
             age = 0
             h_factored = -1.0
         norm = np.inf
         if h != h_factored:
-            factored = integrate_rosw.factor_blocks(jac, 4, h * ratio, lu, piv)
+            factored = _invert_blocks(jac, h * _GAMMA, inv)
             h_factored = h
         if factored:
-            inv_hg = 1.0 / (h * _GAMMA)
+            hg = h * _GAMMA
             fk[0, :] = f0
             fi[0, :] = 0.0
             for stage in range(1, 6):
                 for j in range(n):  # right side of (I/(hγ) - W) D = Σ (a_e f_E + a_i f_I) / γ
                     s = 0.0
                     for k in range(stage):
-                        s += _AE[stage, k] * (fk[k, j] - fi[k, j]) + _AI[stage, k] * fi[k, j]
+                        s += _AE[stage, k] * fk[k, j] + (_AI[stage, k] - _AE[stage, k]) * fi[k, j]
                     right[j] = s / _GAMMA
-                integrate_rosw.solve_blocks(jac, 4, lu, piv, index, h * ratio, right, d)
+                _solve(jac, inv, index, hg, right, d, reduced)
                 for j in range(n):  # f_I = W D = D/(hγ) - right, from the solved system
-                    fi[stage, j] = d[j] * inv_hg - right[j]
+                    fi[stage, j] = d[j] / hg - right[j]
                     xs[j] = x[j] + d[j]
                 half_car_loops.rhs_at(t + _C[stage] * h, xs, m, fk[stage], forces_s, diag_s)
                 nfev += 1
@@ -308,13 +398,14 @@ def integrate_imex_run(
                     e_j += _BE[k] * fk[k, j]
                 x1[j] = x[j] + h * s_new
                 right[j] = e_j / _GAMMA  # filtered: (I - hγW)⁻¹ h Σ (b - b̂) f
-            integrate_rosw.solve_blocks(jac, 4, lu, piv, index, h * ratio, right, err)
+            _solve(jac, inv, index, hg, right, err, reduced)
             norm = integrate_rosw.error_norm(err, x, x1, rtol, atol)
         if norm <= 1.0:
             half_car_loops.rhs_at(t + h, x1, m, f1, forces1, diag1)
             nfev += 1
-            if not np.all(np.isfinite(f1)):
-                norm = np.inf
+            for j in range(n):
+                if not math.isfinite(f1[j]):
+                    norm = np.inf
         if not norm <= 1.0:  # rejected or not finite: retry smaller, with a fresh W
             h_ctrl = h * (max(0.2, 0.9 * norm ** (-0.25)) if math.isfinite(norm) else 0.1)
             controlled = False
