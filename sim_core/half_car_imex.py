@@ -201,7 +201,7 @@ def _kink_limit(t: float, x: Array, h: float, m: Any, rough: Any, cells: float) 
                     break
                 if rough[side, kk]:
                     distance = abs((kk if direction > 0 else kk + 1) - pos)
-                    limit = min(limit, max(distance, 0.5 * cells) / speed)
+                    limit = min(limit, (distance if distance > 0.05 else cells) / speed)
                     break
     return limit
 
