@@ -2,7 +2,9 @@
 
 ``method='dormand_prince'`` (the default) is this module's kernel; ``method='rosenbrock_w'``
 runs the linearly implicit ROS34PW2 of :mod:`sim_core.half_car_loops` instead, whose step is
-not held by the stiff contact modes (measurements and the reasons for the default below).
+not held by the stiff contact modes, and ``method='imex'`` the additive Runge–Kutta
+ARK4(3)6L[2]SA of :mod:`sim_core.half_car_imex`, whose step is held neither by those modes nor
+by the contact table's bends (measurements and the reasons for the default below and there).
 
 One module-level ``@njit(cache=True)`` function, :func:`_integrate`, holds both the adaptive
 Dormand–Prince 5(4) integrator (FSAL, error per step e = h Σ (b_j - b*_j) k_j in the RMS norm
@@ -44,7 +46,9 @@ stays the default: ROS34PW2 gains ≈ 1.2× at 5e-7 m on this case; on a track t
 contact on the tread (0.5 mm alignment) it is ≈ 1.9× faster at the default tolerances (5 900
 against 22 800 steps over 20 s, both within 8e-8 m of the reference); at loose tolerances it
 grows a rounding-seeded instability faster (tests/vmv/test_half_car_run.py).
-Neither reaches issue 17's 1000× with a 1e-6 m trajectory (bench on a quiet machine: ≈ 490-500
+``imex`` does, on this case only (:mod:`sim_core.half_car_imex`: ≈ 1100×, 4.3e-7 m; 1.4e-6 m on
+the same track at 60 m/s, which keeps DOPRI5 the default). Neither of the other two reaches
+issue 17's 1000× with a 1e-6 m trajectory (bench on a quiet machine: ≈ 490-500
 simulated s per wall s for ROS34PW2 at five times the tolerances, 4.8e-7 m from the reference
 over 10 s; 410-460 for DOPRI5, 5.7e-8 m), and the ROS34PW2 loop takes up to a minute to compile
 (once: numba's cache).
@@ -477,7 +481,10 @@ def simulate_fast(
     track (random, measured, isolated defects: anything with ``sample(s)``) is sampled every
     ``track_spacing_m`` and interpolated linearly. ``method`` is one of :data:`METHODS` (see
     the module docstring); with ``rosenbrock_w`` a refresh of the Jacobian blocks counts as 16
-    ``evaluations``.
+    ``evaluations``. ``rtol``, ``atol`` and ``max_step_s`` left None take the method's defaults:
+    1e-6, :func:`~sim_core.half_car.state_atol` and 5 ms, or for ``imex``
+    :data:`~sim_core.half_car_imex.DEFAULT_RTOL`, :func:`~sim_core.half_car_imex.default_atol`
+    and :data:`~sim_core.half_car_imex.MAX_STEP_S`.
     """
     if method not in METHODS:
         raise ParameterError(f'method must be one of {METHODS}, got {method!r}')

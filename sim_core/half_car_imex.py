@@ -1,31 +1,54 @@
 """Compiled implicit–explicit (IMEX) loop of the half car, ``method='imex'`` of
-:func:`sim_core.half_car_fast.simulate_fast`.
+:func:`sim_core.half_car_fast.simulate_fast`: the full model of :mod:`sim_core.half_car`, not a
+reduced one, with a step that is held neither by the stiff contact modes nor by the table.
 
-The method is the additive Runge–Kutta pair ARK4(3)6L[2]SA of Kennedy & Carpenter (2003,
-Appl. Numer. Math. 44, 139-181): order 4 with an embedded order 3, six stages, the implicit part
-an L-stable, stiffly accurate ESDIRK with γ = 1/4, the explicit part an ERK with the same weights.
-It is applied to the exact split f = f_E + f_I of the half car's right-hand side with the
-linear implicit part f_I(x) = W (x - x_n): W is the Jacobian of each wheelset's own states (the
-blocks of :func:`sim_core.half_car_kernel.jacobian_blocks`, which hold every stiff contact mode:
-spin creep, Hertz vertical and roll, creep-damped lateral and yaw) and f_E = f - f_I the rest.
-Because the split is exact, the order does not depend on how well W approximates the
-Jacobian (unlike a Rosenbrock–W method's): W only has to take the stiff modes out of the
-explicit part. Each stage is one linear solve (I - hγW) D_i = h Σ_j (a^E_ij f_E,j + a^I_ij f_I,j)
-per wheelset block and one right-hand side; six right-hand sides per step (five stages and
-the end, which is the next step's first stage). The error estimate is filtered through
-(I - hγW)⁻¹ (Hairer & Wanner's remedy for an embedded method that does not damp stiff modes).
+The method is ARK4(3)6L[2]SA (:mod:`sim_core.ark436`) applied to the exact split
+f = f_I + f_E of the half car's right-hand side with the linear implicit part
+f_I(x) = W (x - x_n): W holds the Jacobian of each wheelset's own states (y, z, φ, ψ, their
+rates, β; forward differences of the contact plus the exact suspension terms, refreshed every
+:data:`JACOBIAN_EVERY` steps and after a rejection), where every stiff mode lives (spin creep
+≈ -1930 1/s, Hertz vertical ≈ ±1670i, Hertz roll, creep-damped lateral and yaw ≈ -720 at
+30 m/s); f_E = f - f_I is the rest (its eigenvalues stay below ≈ 75 1/s, measured). Because the
+split is exact, the order does not depend on how well W approximates the Jacobian (unlike a
+Rosenbrock–W method's): W only takes the stiff modes out of the explicit part. A stage is one
+solve (I - hγW) D_i = h Σ_j (a^E_ij f_E,j + a^I_ij f_I,j) per wheelset block (explicit 5 × 5
+inverses of the blocks reduced by q̇ = v, once per step) and one right-hand side: six
+right-hand sides per step (five stages and the end, the next step's first stage). The error
+estimate is filtered through (I - hγW)⁻¹ (Hairer & Wanner's remedy for an embedded method that
+does not damp stiff modes). Rows are quintic Hermite in the positions (q, q̇, q̈ at both ends),
+cubic in the rest; the events and their location are those of :mod:`sim_core.half_car_loops`.
 
-Contact-table kinks. The contact is a table interpolated linearly on a 10 µm grid; where the
-contact point jumps (two-point contact, the flange root) its columns bend sharply over a few
-cells, and a step that straddles such a bend makes an error of order h whatever the method
-(measured: with fixed steps of 1, 2, 4 ms the lateral error is 1.2e-7, 4.7e-7, 9.0e-7 m).
-:func:`kink_cells` marks those cells; before each step every wheel's distance to the next marked
-cell along its relative velocity limits the step, so that a step ends where a bend begins, and
-inside marked cells a step moves a wheel by at most ``cells_per_step`` cells.
+Contact-table kinks. The table is interpolated linearly on a 10 µm grid; where the contact point
+jumps (near |u| = 1.73 mm on DTU's 1:40 table) its columns bend sharply over a few cells, and a
+step that straddles a bend makes an error of order h whatever the method (measured with fixed
+steps of 1, 2, 4 ms: 1.2e-7, 4.7e-7, 9.0e-7 m in lateral; a 21-cell smoothing of the table
+takes that to 5e-9, 4.9e-8, 1.8e-7 m but moves the model by 8e-6 m, a 3-cell one by 1.9e-7 m
+without helping). :func:`kink_cells` marks the bends; before each step every wheel's distance
+to the next marked cell along its relative velocity limits the step, so that it ends where
+the bend begins, and inside marked cells a step moves a wheel by at most
+:data:`CELLS_PER_STEP` cells.
 
-``m`` bundles the model as in :mod:`sim_core.half_car_loops` (whose event location, start and
-output helpers this loop shares). Returns (rows written, reason index, t_stop, s_stop, steps,
-evaluations); a refresh of W counts as 9 evaluations (18 wheelset contacts).
+Tolerances, by measurement. At :func:`~sim_core.half_car.state_atol` the steps stay near 1.8 ms
+whatever the order: the estimate is led by β, then by the wheelsets' roll, yaw and vertical
+rates, i.e. by the stiff modes the L-stable implicit part damps instead of resolving. Their
+tolerances are loosened (:func:`default_atol`), rtol is :data:`DEFAULT_RTOL`, the longest step
+:data:`MAX_STEP_S` (at 20 ms steps the error on the bench case rises to 1.0e-6 m).
+
+Measured (``bench/half_car.py --json --repeat 5 --method imex``: seed-002 case, 2 mm alignment at
+20 m, 30 m/s, DTU's RSGEO 1:40 table; 20 s, load average 5.4 on two cores): 3 315 steps (6.0 ms
+mean; DOPRI5 20 340), 23 626 right-hand sides, ≈ 5.5 µs per step, 1107 simulated s per wall s
+and 1116 per CPU s; 4.3e-7 m from the solve_ivp reference over 10 s. On harder cases (10 s,
+default tolerances of each method, against solve_ivp at rtol 1e-6): the seed sinusoid at
+60 m/s 1.4e-6 m (DOPRI5 4.1e-7, ROS34PW2 3.3e-7; the loss is in the transient after the run-in,
+where the wheels swing fast through the bends at ±3.9 mm and beyond) — not within 1e-6 m;
+the German-low track of ``config/cases/german_low_30_half_car.yaml`` at 30 m/s 2.2e-6 m
+(DOPRI5 2.7e-6, ROS34PW2 3.1e-6: there the sampled rails of every compiled run differ from the
+reference's exact ones). Not kept, measured: ARK3(2)4L[2]SA (5e-6 m at 4 200 steps), a step kept
+while the controller would grow it by < 20 % (to reuse the factorisation: 40 % more steps).
+
+``m`` bundles the model as in :mod:`sim_core.half_car_loops`. Returns (rows written, reason
+index, t_stop, s_stop, steps, evaluations); a refresh of W counts as 9 evaluations (18 wheelset
+contacts).
 """
 
 import math
@@ -35,7 +58,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from sim_core import half_car_kernel, half_car_loops, integrate_rosw
+from sim_core import ark436, half_car_kernel, half_car_loops, integrate_rosw
 from sim_core.half_car import HalfCarContact, state_atol
 
 __all__ = [
@@ -47,7 +70,6 @@ __all__ = [
     'default_atol',
     'integrate_imex_run',
     'kink_cells',
-    'tableau',
 ]
 
 Array = NDArray[np.float64]
@@ -55,6 +77,7 @@ Array = NDArray[np.float64]
 # numba keys the cache of this file's functions on this file only: a change of a compiled callee
 # must come with its new VERSION here (the check below fails until it does).
 _CALLEE_VERSIONS = (
+    ('ark436', 1, ark436.VERSION),
     ('half_car_kernel', 5, half_car_kernel.VERSION),
     ('half_car_loops', 1, half_car_loops.VERSION),
     ('integrate_rosw', 2, integrate_rosw.VERSION),
@@ -72,66 +95,16 @@ KINK_FACTOR = 10000.0
 JACOBIAN_EVERY = 8
 #: Cells a wheel may move per step inside a kink.
 CELLS_PER_STEP = 5.0
-#: Default relative tolerance of ``imex`` (with :func:`default_atol`; see the module doc of
-#: :mod:`sim_core.half_car_fast` for the measurements behind both).
+#: Default relative tolerance of ``imex`` (with :func:`default_atol`; the module doc gives the
+#: measurements behind both).
 DEFAULT_RTOL = 3e-5
 #: Default longest step of ``imex`` [s].
 MAX_STEP_S = 1.2e-2
 
-_GAMMA = 0.25
+_GAMMA = ark436.GAMMA
 
 
-def tableau() -> dict[str, Array]:
-    """ARK4(3)6L[2]SA: explicit a_e, implicit a_i (6, 6), nodes c, weights b, embedded b_hat."""
-    a_e = np.zeros((6, 6))
-    a_e[1, 0] = 0.5
-    a_e[2, :2] = [13861 / 62500, 6889 / 62500]
-    a_e[3, :3] = [
-        -116923316275 / 2393684061468,
-        -2731218467317 / 15368042101831,
-        9408046702089 / 11113171139209,
-    ]
-    a_e[4, :4] = [
-        -451086348788 / 2902428689909,
-        -2682348792572 / 7519795681897,
-        12662868775082 / 11960479115383,
-        3355817975965 / 11060851509271,
-    ]
-    a_e[5, :5] = [
-        647845179188 / 3216320057751,
-        73281519250 / 8382639484533,
-        552539513391 / 3454668386233,
-        3354512671639 / 8306763924573,
-        4040 / 17871,
-    ]
-    b = np.array([82889 / 524892, 0.0, 15625 / 83664, 69875 / 102672, -2260 / 8211, _GAMMA])
-    a_i = np.zeros((6, 6))
-    a_i[1, :2] = [_GAMMA, _GAMMA]
-    a_i[2, :3] = [8611 / 62500, -1743 / 31250, _GAMMA]
-    a_i[3, :4] = [5012029 / 34652500, -654441 / 2922500, 174375 / 388108, _GAMMA]
-    a_i[4, :5] = [
-        15267082809 / 155376265600,
-        -71443401 / 120774400,
-        730878875 / 902184768,
-        2285395 / 8070912,
-        _GAMMA,
-    ]
-    a_i[5] = b
-    b_hat = np.array(
-        [
-            4586570599 / 29645900160,
-            0.0,
-            178811875 / 945068544,
-            814220225 / 1159782912,
-            -3700637 / 11593932,
-            61727 / 225920,
-        ]
-    )
-    c = np.array([0.0, 0.5, 83 / 250, 31 / 50, 17 / 20, 1.0])
-    return {'a_e': a_e, 'a_i': a_i, 'c': c, 'b': b, 'b_hat': b_hat}
-
-
-_T = tableau()
+_T = ark436.tableau()
 _AE, _AI, _C, _B = _T['a_e'], _T['a_i'], _T['c'], _T['b']
 _BE = _T['b'] - _T['b_hat']
 for _table in (_AE, _AI, _C, _B, _BE):

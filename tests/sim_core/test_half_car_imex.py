@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sim_core.ark436 import tableau
 from sim_core.contact_table import load_rsgeo_table
 from sim_core.half_car import (
     HalfCarContact,
@@ -16,7 +17,7 @@ from sim_core.half_car import (
     static_equilibrium,
 )
 from sim_core.half_car_fast import simulate_fast
-from sim_core.half_car_imex import kink_cells, tableau
+from sim_core.half_car_imex import kink_cells
 from sim_core.track import SinusoidalTrack
 
 TABLE = Path(__file__).resolve().parents[2] / 'data/dtu-rsgeo/RSGEO_1o40.dat'
