@@ -37,14 +37,19 @@ tolerances are loosened (:func:`default_atol`), rtol is :data:`DEFAULT_RTOL`, th
 Measured (``bench/half_car.py --json --repeat 5 --method imex``: seed-002 case, 2 mm alignment at
 20 m, 30 m/s, DTU's RSGEO 1:40 table; 20 s, load average 5.4 on two cores): 3 315 steps (6.0 ms
 mean; DOPRI5 20 340), 23 626 right-hand sides, ≈ 5.5 µs per step, 1107 simulated s per wall s
-and 1116 per CPU s; 4.3e-7 m from the solve_ivp reference over 10 s. On harder cases (10 s,
-default tolerances of each method, against solve_ivp at rtol 1e-6): the seed sinusoid at
-60 m/s 1.4e-6 m (DOPRI5 4.1e-7, ROS34PW2 3.3e-7; the loss is in the transient after the run-in,
-where the wheels swing fast through the bends at ±3.9 mm and beyond) — not within 1e-6 m;
-the German-low track of ``config/cases/german_low_30_half_car.yaml`` at 30 m/s 2.2e-6 m
-(DOPRI5 2.7e-6, ROS34PW2 3.1e-6: there the sampled rails of every compiled run differ from the
-reference's exact ones). Not kept, measured: ARK3(2)4L[2]SA (5e-6 m at 4 200 steps), a step kept
-while the controller would grow it by < 20 % (to reuse the factorisation: 40 % more steps).
+and 1116 per CPU s; 4.3e-7 m from the solve_ivp reference over 10 s. That holds on this case
+only. Over 10 s of harder cases, against a DOPRI5 run at rtol 1e-9 on the same (sampled) rails:
+the seed sinusoid at 60 m/s 1.3e-6 m, the German-low track of
+``config/cases/german_low_30_half_car.yaml`` (seed 7) at 30 m/s 1.5e-6 m and at 60 m/s 9.1e-6 m
+(the default DOPRI5 and ROS34PW2 stay within 4e-7 m of the solve_ivp reference on the sinusoid
+at 60 m/s; on the German track every compiled run differs from solve_ivp's exact rails by
+1-3e-6 m through its sampled ones). The loss is in the wheelsets' roll-rate tolerance: the
+lightly damped Hertz roll mode reaches the lateral motion through the gyroscopic yaw moment
+I Ω φ̇ (∝ V). With 1e-5 rad/s on the roll rates and 3e-5 on the vertical and yaw rates
+(``atol`` argument) the four cases come to 3.7e-7 (2 054 steps over 10 s, ≈ 875× CPU at load
+10), 8.1e-7, 7.3e-7 (roll rates alone) and 9.6e-7 m: within 1e-6 m, but not at 1000×. Not kept,
+measured: ARK3(2)4L[2]SA (5e-6 m at 4 200 steps), a step kept while the controller would grow
+it by < 20 % (to reuse the factorisation: 40 % more steps).
 
 ``m`` bundles the model as in :mod:`sim_core.half_car_loops`. Returns (rows written, reason
 index, t_stop, s_stop, steps, evaluations); a refresh of W counts as 9 evaluations (18 wheelset
