@@ -8,7 +8,10 @@ trailing wheelset meets the track a wheelbase L later::
     ẋ = A x + b₁ a(s) + b₂ a(s - L),      s = V t,
 
 measured at the leading wheelset, ỹ = y₁ + b_y + v_y, ψ̃ = ψ₁ + b_ψ + v_ψ (sensor biases as in
-:mod:`inverse.kalman_model`). The alignment a is the German shaping filter of
+:mod:`inverse.kalman_model`), and, where the scenario enables them, by the extra sensors
+(sim_core/sensor.py): the bogie frame's yaw rate, a state (a row of C), and the axle box's
+lateral acceleration ÿ₁ = (A x + b₁ a(s) + b₂ a(s - L))_ẏ₁, the ẏ₁ row of A with the track
+input's rows (a(s - L) from the delay register), each with the white noise of its sensor. The alignment a is the German shaping filter of
 :mod:`inverse.shaping` in s, w = [a, a'], dw/ds = F_t w + G_t ξ(s). With Δs the sample spacing
 and Δt = Δs/V, one step of the augmented state z = [x, w, d₁ … d_M, b_ψ, b_y] is exact for the
 pair (x, w) — the matrix exponential of [[A, b₁ e₁ᵀ], [0, V F_t]] Δt and its Van Loan noise
@@ -25,13 +28,14 @@ q_m² on the leading rail input (forces of the real vehicle the linear model doe
 small white noise on the register (the hold's error).
 
 The model is time invariant, so the filter runs with its steady-state gain (the discrete
-Riccati equation solved by doubling): the first samples after a start are filtered with the converged gain
+Riccati equation solved by doubling, :mod:`inverse.steady_state`): the first samples after a start are filtered with the converged gain
 rather than the transient one, which only matters within a correlation length of the start (a
 report leaves out its run-in and transient). The Rauch–Tung–Striebel smoother runs with the
 steady smoother gain J = P_f Φᵀ P_p⁺ (pseudo-inverse: states the track does not excite, such as
 the half car's vertical motion, have no variance); the smoothed covariance follows the RTS
 recursion P_s,k = P_f + J (P_s,k+1 - P_p) Jᵀ back from the end of the record until it settles. A
-step then costs two matrix–vector products, and memory is the means only. NIS_k = νᵀ S⁻¹ ν with the steady innovation covariance S.
+step then costs two matrix–vector products, and memory is the means only. NIS_k = νᵀ S⁻¹ ν with
+the steady innovation covariance S of y and ψ.
 
 A linearised vehicle that is unstable at the speed (above its linear critical speed) has no
 stationary motion to filter about and is refused.
@@ -41,6 +45,7 @@ and 8; Anderson & Moore, Optimal Filtering (1979), §4.4 (steady-state filter) a
 """
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -51,14 +56,30 @@ from inverse.errors import EstimatorError, measured_pair, require_positive
 from inverse.kalman import discretise
 from inverse.kalman_model import SensorBiasWalks
 from inverse.shaping import GERMAN_LOW_A, shaping_filter
+from inverse.steady_state import DiscreteModel, smoothed_std, steady_state
 from inverse.wiener import modelled_noise
-from sim_core.sensor import AxleSensor
+from sim_core.sensor import EXTRA_SENSORS, AxleSensor
 
-__all__ = ['StateSpaceKalmanParams', 'StateSpaceResult', 'TrackInputVehicle', 'state_space_smooth']
+__all__ = [
+    'EXTRA_NOISE_FLOORS',
+    'StateSpaceKalmanParams',
+    'StateSpaceResult',
+    'TrackInputVehicle',
+    'modelled_extra_noise',
+    'state_space_smooth',
+]
 
 Array = NDArray[np.float64]
-_RICCATI_TOL = 1e-12
-_DOUBLING_STEPS = 100
+#: Smallest noise std the filter models for each extra sensor (a perfect sensor's value is not
+#: trusted beyond the model): 1e-6 rad/s of frame yaw rate, 1e-4 m/s² of lateral acceleration.
+EXTRA_NOISE_FLOORS = {'frame_yaw_rate': 1e-6, 'axlebox_lateral_acceleration': 1e-4}
+
+
+def modelled_extra_noise(sensor: AxleSensor, names: tuple[str, ...]) -> tuple[float, ...]:
+    """The noise std the estimators model for the extra sensors ``names``: the sensor's white
+    noise, raised to :data:`EXTRA_NOISE_FLOORS`."""
+    noise = dict(zip(EXTRA_SENSORS, sensor.extra_noise_std.tolist(), strict=True))
+    return tuple(max(noise[n], EXTRA_NOISE_FLOORS[n]) for n in names)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)
@@ -67,7 +88,9 @@ class TrackInputVehicle:
 
     ``state_matrix`` (n, n) [1/s], ``lead_input`` and ``trail_input`` (n,) per metre of alignment
     under the leading and the trailing wheelset, ``trail_delay_m`` L (0: no trailing wheelset),
-    ``lateral_index`` and ``yaw_index`` the states the sensor measures (leading wheelset y, ψ).
+    ``lateral_index`` and ``yaw_index`` the states the sensor measures (leading wheelset y, ψ),
+    ``lateral_rate_index`` its ẏ and ``frame_yaw_rate_index`` the bogie frame's yaw rate (None:
+    not in the model, so the extra sensor cannot be used).
     """
 
     state_matrix: Array
@@ -77,6 +100,8 @@ class TrackInputVehicle:
     lateral_index: int
     yaw_index: int
     speed_m_s: float
+    lateral_rate_index: int | None = None
+    frame_yaw_rate_index: int | None = None
 
     def __post_init__(self) -> None:
         A = np.asarray(self.state_matrix, dtype=np.float64)
@@ -87,8 +112,9 @@ class TrackInputVehicle:
             b = np.asarray(getattr(self, name), dtype=np.float64)
             if b.shape != (n,) or not np.all(np.isfinite(b)):
                 raise EstimatorError(f'{name} must be finite with shape ({n},), got {b.shape}')
-        for name in ('lateral_index', 'yaw_index'):
-            if not 0 <= getattr(self, name) < n:
+        for name in ('lateral_index', 'yaw_index', 'lateral_rate_index', 'frame_yaw_rate_index'):
+            index = getattr(self, name)
+            if index is not None and not 0 <= index < n:
                 raise EstimatorError(f'{name} must index a state (0…{n - 1})')
         require_positive(self, 'speed_m_s')
         if not (math.isfinite(self.trail_delay_m) and self.trail_delay_m >= 0.0):
@@ -117,15 +143,27 @@ class StateSpaceKalmanParams:
     register_noise_per_sqrt_m: float = 1e-6
     yaw_bias_walk_rad_per_sqrt_m: float = 1e-7
     lateral_bias_walk_m_per_sqrt_m: float | None = None  # None: no lateral bias state
+    #: the extra sensors used (names of sim_core.sensor.EXTRA_SENSORS) and their noise std
+    extra_sensors: tuple[str, ...] = ()
+    extra_noise_std: tuple[float, ...] = ()
 
     @classmethod
     def from_parts(
-        cls, *, vehicle: TrackInputVehicle, spacing_m: float, sensor: AxleSensor
+        cls,
+        *,
+        vehicle: TrackInputVehicle,
+        spacing_m: float,
+        sensor: AxleSensor,
+        extra_sensors: tuple[str, ...] = (),
     ) -> 'StateSpaceKalmanParams':
-        """Parameters from the scenario's pieces: noise floors and bias walks as the Kalman filter's."""
+        """Parameters from the scenario's pieces: noise floors and bias walks as the Kalman
+        filter's; ``extra_sensors`` the extra sensors to use, with the sensor's noise (raised to
+        :data:`EXTRA_NOISE_FLOORS`)."""
         walks = SensorBiasWalks.from_sensor(sensor, vehicle.speed_m_s)
         lateral_noise_std_m, yaw_noise_std_rad = modelled_noise(sensor)
         return cls(
+            extra_sensors=extra_sensors,
+            extra_noise_std=modelled_extra_noise(sensor, extra_sensors),
             vehicle=vehicle,
             spacing_m=spacing_m,
             lateral_noise_std_m=lateral_noise_std_m,
@@ -150,6 +188,17 @@ class StateSpaceKalmanParams:
         walk = self.lateral_bias_walk_m_per_sqrt_m
         if walk is not None and not (math.isfinite(walk) and walk > 0):
             raise EstimatorError(f'lateral_bias_walk_m_per_sqrt_m must be > 0, got {walk!r}')
+        if len(self.extra_noise_std) != len(self.extra_sensors) or not all(
+            math.isfinite(v) and v > 0 for v in self.extra_noise_std
+        ):
+            raise EstimatorError('extra_noise_std must hold one value > 0 per extra sensor')
+        for name in self.extra_sensors:
+            index = {
+                'frame_yaw_rate': self.vehicle.frame_yaw_rate_index,
+                'axlebox_lateral_acceleration': self.vehicle.lateral_rate_index,
+            }.get(name, -1)
+            if index is None or index < 0:
+                raise EstimatorError(f'the vehicle model cannot predict the extra sensor {name}')
         if 0.0 < self.vehicle.trail_delay_m < self.spacing_m:
             raise EstimatorError(
                 f'the wheelbase ({self.vehicle.trail_delay_m} m) must be at least one spacing '
@@ -167,16 +216,7 @@ class StateSpaceResult:
     nis: Array
 
 
-@dataclass(frozen=True, slots=True)
-class _Discrete:
-    Phi: Array  # (m, m)
-    Q: Array  # (m, m)
-    H: Array  # (2, m)
-    R: Array  # (2, 2)
-    alignment: int  # index of a in z
-
-
-def _discrete_model(params: StateSpaceKalmanParams) -> _Discrete:
+def _discrete_model(params: StateSpaceKalmanParams) -> DiscreteModel:
     vehicle, ds = params.vehicle, params.spacing_m
     A = np.asarray(vehicle.state_matrix, dtype=np.float64)
     b1 = np.asarray(vehicle.lead_input, dtype=np.float64)
@@ -225,107 +265,67 @@ def _discrete_model(params: StateSpaceKalmanParams) -> _Discrete:
     bias = m - biases
     Phi[bias:, bias:] = np.eye(biases)
     Q[bias, bias] = params.yaw_bias_walk_rad_per_sqrt_m**2 * ds
-    H = np.zeros((2, m))
+    H = np.zeros((2 + len(params.extra_sensors), m))
     H[0, vehicle.lateral_index] = H[1, vehicle.yaw_index] = 1.0
     H[1, bias] = 1.0
     if params.lateral_bias_walk_m_per_sqrt_m is not None:
         Q[bias + 1, bias + 1] = params.lateral_bias_walk_m_per_sqrt_m**2 * ds
         H[0, bias + 1] = 1.0
-    R = np.diag([params.lateral_noise_std_m**2, params.yaw_noise_std_rad**2])
-    return _Discrete(Phi=Phi, Q=0.5 * (Q + Q.T), H=H, R=R, alignment=a_index)
-
-
-@dataclass(frozen=True, slots=True)
-class _Steady:
-    K: Array  # (m, 2) gain
-    S_inv: Array  # (2, 2) inverse innovation covariance
-    J: Array  # (m, m) smoother gain
-    P_f: Array  # (m, m) filtered covariance
-    P_p: Array  # (m, m) predicted covariance
-
-
-def _predicted_covariance(model: _Discrete) -> Array:
-    """Steady predicted covariance P = Φ P (I + Hᵀ R⁻¹ H P)⁻¹ Φᵀ + Q by the structure-preserving
-    doubling algorithm (Chu, Fan & Lin, Linear Algebra Appl. 396, 2005): X = Aᵀ X (I + G X)⁻¹ A + W
-    with A = Φᵀ, G = Hᵀ R⁻¹ H, W = Q; it converges quadratically, in tens of steps where the
-    Riccati recursion needs thousands (the track prior's long correlation length)."""
-    A = model.Phi.T.copy()
-    G = model.H.T @ np.linalg.solve(model.R, model.H)
-    W = model.Q.copy()
-    eye = np.eye(A.shape[0])
-    for _ in range(_DOUBLING_STEPS):
-        M = eye + G @ W
-        A_next = A @ np.linalg.solve(M, A)
-        G_next = G + A @ np.linalg.solve(M, G) @ A.T
-        W_next = W + A.T @ W @ np.linalg.solve(M, A)
-        W_next = 0.5 * (W_next + W_next.T)
-        change = np.max(np.abs(W_next - W)) / max(np.max(np.abs(W_next)), 1e-300)
-        A, G, W = A_next, 0.5 * (G_next + G_next.T), W_next
-        if change < _RICCATI_TOL:
-            break
-    P = W
-    S = model.H @ P @ model.H.T + model.R
-    K = P @ model.H.T @ np.linalg.inv(S)
-    residual = model.Phi @ (P - K @ S @ K.T) @ model.Phi.T + model.Q - P
-    diagonal = np.diag(P)
-    live = diagonal > 0.0
-    if (
-        not np.all(np.isfinite(P))
-        or np.max(np.abs(np.diag(residual))[live] / diagonal[live]) > 1e-6
-    ):
-        raise EstimatorError('the Kalman filter did not converge to a steady state')
-    return P
-
-
-def _steady(model: _Discrete) -> _Steady:
-    """Converged predicted covariance, gains and the smoother gain."""
-    Phi, H, R = model.Phi, model.H, model.R
-    P = _predicted_covariance(model)
-    S = H @ P @ H.T + R
-    K = P @ H.T @ np.linalg.inv(S)
-    P_f = P - K @ S @ K.T
-    J = P_f @ Phi.T @ np.linalg.pinv(P, rcond=1e-13, hermitian=True)
-    return _Steady(K=K, S_inv=np.asarray(np.linalg.inv(S), dtype=np.float64), J=J, P_f=P_f, P_p=P)
-
-
-def _smoothed_variance(steady: _Steady, index: int, n: int) -> Array:
-    """Var of state ``index`` (n,) from the RTS covariance recursion run back from the end,
-    P_s,k = P_f + J (P_s,k+1 - P_p) Jᵀ, until it settles (slowly varying states such as the
-    biases settle only over the record, so the recursion runs as long as it changes)."""
-    P_f, P_p, J = steady.P_f, steady.P_p, steady.J
-    variance = np.empty(n)
-    P_s = P_f.copy()
-    variance[-1] = P_s[index, index]
-    for k in range(n - 2, -1, -1):
-        P_s = P_f + J @ (P_s - P_p) @ J.T
-        variance[k] = P_s[index, index]
-        if abs(variance[k] - variance[k + 1]) <= _RICCATI_TOL * variance[k]:
-            variance[:k] = variance[k]
-            break
-    return np.sqrt(np.maximum(variance, 0.0))
+    for row, name in enumerate(params.extra_sensors, start=2):
+        if name == 'frame_yaw_rate':
+            H[row, vehicle.frame_yaw_rate_index] = 1.0
+            continue
+        rate = vehicle.lateral_rate_index  # ÿ₁ = A_ẏ x + b₁,ẏ a(s) + b₂,ẏ a(s - L)
+        assert rate is not None  # checked by the parameters
+        H[row, :n] = A[rate]
+        H[row, a_index] += b1[rate]
+        if cells:
+            H[row, cell(j0)] += (1.0 - frac) * b2[rate]
+            H[row, cell(j0 + 1)] += frac * b2[rate]
+    R = np.diag(
+        [
+            params.lateral_noise_std_m**2,
+            params.yaw_noise_std_rad**2,
+            *(std**2 for std in params.extra_noise_std),
+        ]
+    )
+    return DiscreteModel(Phi=Phi, Q=0.5 * (Q + Q.T), H=H, R=R, alignment=a_index)
 
 
 def state_space_smooth(
-    params: StateSpaceKalmanParams, lateral_m: ArrayLike, yaw_rad: ArrayLike
+    params: StateSpaceKalmanParams,
+    lateral_m: ArrayLike,
+    yaw_rad: ArrayLike,
+    extra: Mapping[str, ArrayLike] | None = None,
 ) -> StateSpaceResult:
     """Steady-state filter and RTS smoother over a whole record on the uniform grid.
 
     Parameters
     ----------
     lateral_m, yaw_rad : (n,) measured y [m] and ψ [rad] of the leading wheelset, one per spacing
+    extra : the measured extra sensors by name, (n,) each: those of ``params.extra_sensors``
+        (frame yaw rate [rad/s], lateral acceleration [m/s²])
+
+    The NIS is that of y and ψ (2 degrees of freedom, with or without extra sensors).
     """
     y, psi = measured_pair(lateral_m, yaw_rad)
+    columns = [y, psi]
+    for name in params.extra_sensors:
+        values = np.asarray((extra or {}).get(name, np.full(y.size, np.nan)), dtype=np.float64)
+        if values.shape != y.shape or not np.all(np.isfinite(values)):
+            raise EstimatorError(f'the measured {name} must be finite with shape {y.shape}')
+        columns.append(values)
     model = _discrete_model(params)
-    steady = _steady(model)
+    steady = steady_state(model)
     Phi, H, K = model.Phi, model.H, steady.K
     n, m = y.size, Phi.shape[0]
-    measured = np.stack([y, psi], axis=1)
+    measured = np.stack(columns, axis=1)
     x_p = np.zeros(m)
     filtered = np.empty((n, m))
     nis = np.empty(n)
     for k in range(n):
         innovation = measured[k] - H @ x_p
-        nis[k] = innovation @ steady.S_inv @ innovation
+        nis[k] = innovation[:2] @ steady.S_inv @ innovation[:2]
         filtered[k] = x_p + K @ innovation
         x_p = Phi @ filtered[k]
     smoothed = filtered[-1].copy()
@@ -337,7 +337,7 @@ def state_space_smooth(
         alignment[k] = smoothed[model.alignment]
     return StateSpaceResult(
         alignment_m=alignment,
-        alignment_std_m=_smoothed_variance(steady, model.alignment, n),
+        alignment_std_m=smoothed_std(steady, model.alignment, n),
         filtered_alignment_m=filtered[:, model.alignment].copy(),
         nis=nis,
     )

@@ -10,8 +10,8 @@ vehicle over Δt = Δs/V with the alignment under each wheelset linear in time o
 (:func:`inverse.half_car_lateral.propagate`), the track by its exact discrete shaping filter, and
 adds the process noise: the shaping noise, white noise on the wheelsets' lateral and yaw rates
 (the reduced model's error against the simulator, measured: see :class:`UnscentedParams`) and on
-the register. The measurement (leading wheelset y, ψ plus biases) is linear, so the update is
-the Kalman update. The smoother is the unscented RTS smoother (Särkkä, IEEE TAC 53, 2008): gain
+the register. The measurement (leading wheelset y, ψ plus biases, and the bogie frame's yaw rate,
+a state, where the scenario has that gyro) is linear, so the update is the Kalman update. The smoother is the unscented RTS smoother (Särkkä, IEEE TAC 53, 2008): gain
 G_k = C_{k+1} P⁻_{k+1}⁻¹ from the cross-covariance of the sigma points before and after the step.
 
 Why this method (measured on the seed-002 cases, S1002/60E1 and the DTU table): the measurement
@@ -43,11 +43,11 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import solve_continuous_lyapunov
 
 from inverse.errors import EstimatorError, measured_pair, require_positive
-from inverse.half_car_lateral import N_LATERAL_STATE, LateralHalfCar, propagate
+from inverse.half_car_lateral import LATERAL_DOFS, N_LATERAL_STATE, LateralHalfCar, propagate
 from inverse.kalman import discretise
 from inverse.shaping import GERMAN_LOW_A, shaping_filter
 
-__all__ = ['UnscentedParams', 'UnscentedResult', 'unscented_smooth']
+__all__ = ['UnscentedFilter', 'UnscentedParams', 'UnscentedResult', 'unscented_smooth']
 
 Array = NDArray[np.float64]
 _HALF = N_LATERAL_STATE // 2
@@ -88,6 +88,9 @@ class UnscentedParams:
     lateral_bias_walk_m_per_sqrt_m: float | None = None
     lateral_bias_std_m: float = 1e-4
     substeps: int = 4
+    #: extra sensors used (sim_core.sensor.EXTRA_SENSORS; the frame yaw rate only) and noise std
+    extra_sensors: tuple[str, ...] = ()
+    extra_noise_std: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
         require_positive(
@@ -106,6 +109,14 @@ class UnscentedParams:
         )
         if self.substeps < 1:
             raise EstimatorError(f'substeps must be >= 1, got {self.substeps!r}')
+        if set(self.extra_sensors) - {'frame_yaw_rate'}:
+            raise EstimatorError(
+                f'the unscented smoother uses the frame yaw rate only, got {self.extra_sensors}'
+            )
+        if len(self.extra_noise_std) != len(self.extra_sensors) or not all(
+            math.isfinite(v) and v > 0 for v in self.extra_noise_std
+        ):
+            raise EstimatorError('extra_noise_std must hold one value > 0 per extra sensor')
         if self.vehicle.wheelbase_m < self.spacing_m:
             raise EstimatorError(
                 f'the wheelbase ({self.vehicle.wheelbase_m} m) must be at least one spacing '
@@ -246,74 +257,136 @@ def _sigma_points(mean: Array, P: Array, alpha: float) -> Array:
     return np.concatenate([mean[None, :], mean + spread, mean - spread])
 
 
+class UnscentedFilter:
+    """The unscented filter's state on one record: :meth:`update` with a sample, :meth:`failure`
+    to check it, :meth:`predict` to the next (what the batch smoother and the fixed-lag one of
+    :mod:`inverse.unscented_lag` share).
+
+    After :meth:`update`: ``innovation`` (2,), ``S_inv`` (2, 2) and ``gain`` K (n, 2) of that
+    sample; after :meth:`predict`: ``cross`` C = cov(z_k, z_{k+1}) (n, n) of the step.
+    """
+
+    def __init__(self, params: UnscentedParams, y0_m: float, psi0_rad: float) -> None:
+        self.params = params
+        self.layout = layout = _layout(params)
+        n = layout.n
+        self._Phi_w, Q_w, stationary = _track_matrices(params)
+        self._Q = _process_noise(params, layout, Q_w)
+        H = np.zeros((2 + len(params.extra_sensors), n))
+        H[0, 0] = H[1, 1] = H[1, layout.bias] = 1.0
+        if params.lateral_bias_walk_m_per_sqrt_m is not None:
+            H[0, layout.bias + 1] = 1.0
+        if params.extra_sensors:
+            H[2, _HALF + LATERAL_DOFS.index(11)] = 1.0  # the frame's yaw rate (DOF 11: frame/yaw)
+        self.H = H
+        self._R = np.diag(
+            [
+                params.lateral_noise_std_m**2,
+                params.yaw_noise_std_rad**2,
+                *(std**2 for std in params.extra_noise_std),
+            ]
+        )
+        self.mean, self.P = _prior(params, layout, stationary, y0_m, psi0_rad)
+        self._w_mean, self._w_cov = _weights(n, params.spread_alpha)
+        self.innovation: Array = np.zeros(2)
+        self.S_inv: Array = np.zeros((2, 2))
+        self.gain: Array = np.zeros((n, 2))
+        self.cross: Array = np.zeros((n, n))
+
+    def update(self, lateral_m: float, yaw_rad: float, *extra: float) -> float:
+        """The Kalman update with one measured y, ψ (and the values of the extra sensors of
+        ``params.extra_sensors``); returns the NIS of y and ψ (2 degrees of freedom)."""
+        H, mean, P = self.H, self.mean, self.P
+        innovation = np.array([lateral_m, yaw_rad, *extra]) - H @ mean
+        S = H @ P @ H.T + self._R
+        K = np.linalg.solve(S, H @ P).T
+        nis = float(innovation[:2] @ np.linalg.solve(S[:2, :2], innovation[:2]))
+        self.mean = mean + K @ innovation
+        P = P - K @ S @ K.T
+        self.P = 0.5 * (P + P.T)
+        self.innovation, self.gain = innovation, np.asarray(K, dtype=np.float64)
+        self.S_inv = np.asarray(np.linalg.inv(S), dtype=np.float64)
+        return nis
+
+    def failure(self) -> str:
+        """Why the state cannot go on ('' while it is finite and both wheelsets on the table)."""
+        mean, layout = self.mean, self.layout
+        if not (np.all(np.isfinite(mean)) and np.all(np.isfinite(self.P))):
+            return 'the state became non-finite'
+        contact = (
+            mean[0] - mean[layout.a],
+            mean[2] - mean[layout.a + 2 + math.floor(layout.lag)],
+        )
+        low, high = self.params.vehicle.u_range_m
+        if all(low < u < high for u in contact):
+            return ''
+        return (
+            f'a wheelset left the contact table (relative displacement '
+            f'{max(contact, key=abs) * 1e3:.2f} mm, table {low * 1e3:.1f}…{high * 1e3:.1f} mm)'
+        )
+
+    def predict(self) -> None:
+        """Move mean and covariance over one spacing by the unscented transform."""
+        points = _sigma_points(self.mean, self.P, self.params.spread_alpha)
+        moved = _step(points, self.params, self.layout, self._Phi_w)
+        w_mean, w_cov = self._w_mean, self._w_cov
+        mean_next = w_mean @ moved
+        d_before, d_after = points - self.mean, moved - mean_next
+        self.cross = (d_before * w_cov[:, None]).T @ d_after
+        self.P = (d_after * w_cov[:, None]).T @ d_after + self._Q
+        self.mean = mean_next
+
+
 def unscented_smooth(
-    params: UnscentedParams, lateral_m: ArrayLike, yaw_rad: ArrayLike
+    params: UnscentedParams,
+    lateral_m: ArrayLike,
+    yaw_rad: ArrayLike,
+    frame_yaw_rate_rad_s: ArrayLike | None = None,
 ) -> UnscentedResult:
-    """Cubature filter and RTS smoother over a whole record on the uniform grid.
+    """Unscented filter and RTS smoother over a whole record on the uniform grid.
 
     Parameters
     ----------
     lateral_m, yaw_rad : (n,) measured y [m] and ψ [rad] of the leading wheelset, one per spacing
+    frame_yaw_rate_rad_s : (n,) the measured bogie-frame yaw rate, needed when
+        ``params.extra_sensors`` holds it
+
+    The NIS is that of y and ψ (2 degrees of freedom).
     """
     y, psi = measured_pair(lateral_m, yaw_rad)
-    layout = _layout(params)
+    extra = np.empty((y.size, 0))
+    if params.extra_sensors:
+        rate = np.asarray(frame_yaw_rate_rad_s, dtype=np.float64)
+        if rate.shape != y.shape or not np.all(np.isfinite(rate)):
+            raise EstimatorError(f'the measured frame_yaw_rate must be finite with shape {y.shape}')
+        extra = rate[:, None]
+    f = UnscentedFilter(params, float(y[0]), float(psi[0]))
+    layout = f.layout
     n = layout.n
-    Phi_w, Q_w, stationary = _track_matrices(params)
-    Q = _process_noise(params, layout, Q_w)
-    H = np.zeros((2, n))
-    H[0, 0] = H[1, 1] = H[1, layout.bias] = 1.0
-    if params.lateral_bias_walk_m_per_sqrt_m is not None:
-        H[0, layout.bias + 1] = 1.0
-    R = np.diag([params.lateral_noise_std_m**2, params.yaw_noise_std_rad**2])
-    low, high = params.vehicle.u_range_m
     samples = y.size
     m_f, m_p = np.empty((samples, n)), np.empty((samples, n))
     D, gain = np.empty((samples, n, n)), np.empty((samples, n, n))
     accepted = np.zeros((n, n))  # the filtered covariance of the last sample kept
     nis = np.empty(samples)
-    mean, P = _prior(params, layout, stationary, float(y[0]), float(psi[0]))
-    w_mean, w_cov = _weights(n, params.spread_alpha)
     stop_reason, stop = '', samples
     for k in range(samples):
-        m_p[k] = mean
-        innovation = np.array([y[k], psi[k]]) - H @ mean
-        S = H @ P @ H.T + R
-        K = np.linalg.solve(S, H @ P).T
-        nis[k] = innovation @ np.linalg.solve(S, innovation)
-        mean = mean + K @ innovation
-        P = P - K @ S @ K.T
-        P = 0.5 * (P + P.T)
-        m_f[k] = mean
-        contact = (
-            mean[0] - mean[layout.a],
-            mean[2] - mean[layout.a + 2 + math.floor(layout.lag)],
-        )
-        if not (np.all(np.isfinite(mean)) and np.all(np.isfinite(P))):
-            stop_reason, stop = 'the state became non-finite', k
-            break
-        if not all(low < u < high for u in contact):
-            stop_reason = (
-                f'a wheelset left the contact table (relative displacement '
-                f'{max(contact, key=abs) * 1e3:.2f} mm, table {low * 1e3:.1f}…{high * 1e3:.1f} mm)'
-            )
+        m_p[k] = f.mean
+        nis[k] = f.update(float(y[k]), float(psi[k]), *extra[k])
+        m_f[k] = f.mean
+        stop_reason = f.failure()
+        if stop_reason:
             stop = k
             break
-        accepted = P
+        accepted = P = f.P
         if k == samples - 1:
             break
-        points = _sigma_points(mean, P, params.spread_alpha)
-        moved = _step(points, params, layout, Phi_w)
-        mean_next = w_mean @ moved
-        d_before, d_after = points - mean, moved - mean_next
-        C = (d_before * w_cov[:, None]).T @ d_after
-        P_next = (d_after * w_cov[:, None]).T @ d_after + Q
+        f.predict()
         try:
-            gain[k] = np.linalg.solve(P_next, C.T).T
+            gain[k] = np.linalg.solve(f.P, f.cross.T).T
         except np.linalg.LinAlgError:
             stop_reason, stop = 'the predicted covariance became singular', k + 1
             break
-        D[k] = P - gain[k] @ P_next @ gain[k].T
-        mean, P = mean_next, P_next
+        D[k] = P - gain[k] @ f.P @ gain[k].T
     if stop < 2:
         raise EstimatorError(f'the unscented filter stopped at its start: {stop_reason}')
     last = stop - 1 if stop_reason else samples - 1

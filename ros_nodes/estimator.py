@@ -2,7 +2,10 @@
 
 Publishes track/estimate (``header.stamp`` = the time the leading wheelset was at that s, so the
 delayed estimate lines up with track/truth) and its health on /diagnostics. The method is
-``estimator.method`` (raw | kinematic); gauge is published as NaN: not observable by these methods.
+``estimator.method`` (any with a streaming form: raw, kinematic, kalman, unscented); gauge is
+published as NaN: not observable by these methods. An estimator that diverges (``unscented``:
+its posterior left the contact table) ends its estimate there: nothing more is published, and
+its status on /diagnostics is ERROR with the reason and the distance.
 It ends when the last sample of the run arrived, or the simulator said the run stopped early
 (statuses of its own vehicle only: ``hardware_id``); on SIGINT/SIGTERM it flushes the filter,
 publishes what it has and exits 0.
@@ -20,6 +23,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from bags import joints_cdr, parse_diagnostics, parse_joints, parse_odometry
+from inverse import EstimatorError
 from ros_nodes.convert import (
     data_qos,
     declare_scenario,
@@ -49,6 +53,7 @@ class EstimatorNode(Node):
         self._distances: dict[int, float] = {}
         self.published = 0
         self.gaps = 0
+        self.stopped = ''  # why the estimate ended early, with the distance
         self.done = False
         self._previous_ns: int | None = None
         self._estimates = self.create_publisher(JointState, 'track/estimate', estimate_qos())
@@ -101,7 +106,13 @@ class EstimatorNode(Node):
             self.gaps += 1
             self.get_logger().warning(f'input gap before stamp {stamp} ns')
         self._previous_ns = stamp
-        self._publish(self.estimator.push(stamp, s_m, lateral, yaw, vertical))
+        if not self.stopped:
+            try:
+                self._publish(self.estimator.push(stamp, s_m, lateral, yaw, vertical))
+            except EstimatorError as error:  # a divergence: the estimate ends here
+                self.stopped = str(error)
+                self.get_logger().error(self.stopped)
+                self._diagnostics.publish(diagnostics_msg(stamp, [self._status()], self.vehicle))
         if stamp >= self._last_stamp_ns:
             self.finish()
 
@@ -110,6 +121,15 @@ class EstimatorNode(Node):
             self._estimates.publish(joints_cdr(estimate_record(estimate)))
         self.published += len(estimates)
 
+    def _status(self) -> Any:
+        return estimator_status(
+            self.scenario.estimator.method,
+            self.estimator.delay_m,
+            self.published,
+            self.gaps,
+            self.stopped,
+        )
+
     def finish(self, wait_s: float | None = None) -> None:
         """Flush the filter, publish the last estimates and the estimator's status.
 
@@ -117,12 +137,10 @@ class EstimatorNode(Node):
         """
         if self.done:
             return
-        self._publish(self.estimator.flush())
-        status = estimator_status(
-            self.scenario.estimator.method, self.estimator.delay_m, self.published, self.gaps
-        )
+        if not self.stopped:
+            self._publish(self.estimator.flush())
         stamp = self._previous_ns or 0
-        self._diagnostics.publish(diagnostics_msg(stamp, [status], self.vehicle))
+        self._diagnostics.publish(diagnostics_msg(stamp, [self._status()], self.vehicle))
         wait_s = self.scenario.pipeline.subscriber_timeout_s if wait_s is None else wait_s
         deadline = time.monotonic() + wait_s
         while (

@@ -1,7 +1,6 @@
 """report.json and report.md of a run, computed from its bag (live and offline alike)."""
 
 import json
-import math
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
@@ -25,17 +24,18 @@ from inverse.trust import TrustRule
 from vmv.errors import PipelineError, VehicleStoppedError
 from vmv.estimators import BatchEstimate, estimator_context, model_description
 from vmv.grid_span import GridSpan, SpanBuffer, section_windows
-from vmv.messages import stop_status
+from vmv.messages import EXTRA_JOINTS, estimator_stopped, stop_status
 from vmv.pooling import pooled_estimators
+from vmv.report_markdown import report_markdown, who_stopped
 from vmv.scenario import Scenario
 from vmv.scoring import SectionScore, score_section
 
 __all__ = [
     'build_report',
     'count_losses',
+    'extra_of_bag',
     'grid_values',
     'loss_summary',
-    'report_markdown',
     'report_of_spans',
     'run_samples',
     'span_of_bag',
@@ -115,8 +115,9 @@ def vehicle_speeds(scenario: Scenario) -> dict[str, float]:
 
 
 def _published(bag: RunBag, grid_ns: NDArray[np.int64]) -> BatchEstimate | None:
-    """The live estimator's track/estimate on the grid; None for a run recorded without one."""
-    if ESTIMATE.name not in bag.stamps_ns:
+    """The live estimator's track/estimate on the grid; None for a run recorded without one or
+    whose live estimate ended early (a divergence: the method is recomputed)."""
+    if ESTIMATE.name not in bag.stamps_ns or estimator_stopped(bag.diagnostics):
         return None
     names = bag.joints[ESTIMATE.name].names if ESTIMATE.name in bag.joints else ()
     return BatchEstimate(
@@ -128,9 +129,25 @@ def _published(bag: RunBag, grid_ns: NDArray[np.int64]) -> BatchEstimate | None:
     )
 
 
+def extra_of_bag(bag: RunBag, grid_ns: NDArray[np.int64]) -> NDArray[np.float64] | None:
+    """The measured extra sensors (n, 2) on the grid, NaN where not recorded; None if none is."""
+    series = bag.joints.get(MEASUREMENT.name)
+    names = () if series is None else series.names
+    if not any(name in names for name in EXTRA_JOINTS.values()):
+        return None
+    return np.column_stack(
+        [
+            grid_values(bag, MEASUREMENT.name, name, grid_ns)
+            if name in names
+            else np.full(grid_ns.size, np.nan)
+            for name in EXTRA_JOINTS.values()
+        ]
+    )
+
+
 def span_of_bag(bag: RunBag, grid_ns: NDArray[np.int64]) -> GridSpan:
-    """The bag's truth, measurement, state and live estimate on the grid (lost samples
-    interpolated)."""
+    """The bag's truth, measurement, state, extra sensors and live estimate on the grid (lost
+    samples interpolated)."""
     return GridSpan(
         start=0,
         alignment_m=grid_values(bag, TRUTH.name, 'alignment', grid_ns),
@@ -142,6 +159,7 @@ def span_of_bag(bag: RunBag, grid_ns: NDArray[np.int64]) -> GridSpan:
         vertical_m=grid_values(bag, MEASUREMENT.name, 'wheelset_1/vertical', grid_ns),
         state_lateral_m=grid_values(bag, STATE.name, 'wheelset_1/lateral', grid_ns),
         published=_published(bag, grid_ns),
+        extra=extra_of_bag(bag, grid_ns),
     )
 
 
@@ -209,7 +227,9 @@ def report_of_spans(
         'estimator_model': model_description(scenario),
         **vehicle_speeds(scenario),
         'response': scores[-1].response,
-        'estimators': scores[0].estimators if len(scores) == 1 else pooled_estimators(scores),
+        'estimators': scores[0].estimators
+        if len(scores) == 1
+        else pooled_estimators(scores, scenario),
         'verdict_rule': VerdictRule().describe(),
         'trust_rule': TrustRule().describe(),
     }
@@ -238,98 +258,6 @@ def _section_summary(score: SectionScore) -> dict[str, Any]:
             for method, entry in score.estimators.items()
         },
     }
-
-
-def _who_stopped(reason: str) -> str:
-    """'The run was interrupted' for a Ctrl-C or SIGTERM, else 'The vehicle stopped'."""
-    return 'The run was interrupted' if reason.startswith('interrupted') else 'The vehicle stopped'
-
-
-def _fmt(value: Any, scale: float = 1.0, digits: int = 3) -> str:
-    if value is None:
-        return '—'
-    if isinstance(value, float) and not math.isfinite(value):
-        return str(value)
-    return f'{value * scale:.{digits}g}'
-
-
-def report_markdown(report: dict[str, Any], plots: list[str]) -> str:
-    """The report for people: headline, losses, response, band tables, plots."""
-    lines = [
-        f'# vmv run `{report["scenario"]}`',
-        '',
-        f'{report["distance_m"]:.0f} m at {report["speed_m_s"]:g} m/s, {report["samples"]} samples '
-        f'every {report["spacing_m"]:.4g} m; metrics from s = {report["evaluated_from_m"]:.0f} m.',
-        '',
-        f'Samples dropped {report["dropped"]}, duplicated {report["duplicated"]}, out of order '
-        f'{report["out_of_order"]}'
-        + (
-            ' — **the run has losses**.'
-            if report['dropped'] or report['duplicated'] or report['out_of_order']
-            else ' (clean).'
-        ),
-        '',
-        f'Kinematic (Klingel) wavelength {report["kinematic_wavelength_m"]:.2f} m; linear critical '
-        f'speed {report["critical_speed_m_s"]:.1f} m/s.',
-        '',
-    ]
-    if report.get('sections'):
-        lines += [
-            f'Scored in {len(report["sections"])} sections of about '
-            f"{report['section_m'] / 1e3:g} km: the tables pool all of them, each section's "
-            'figures are in report.json (`sections`), and along_s.png shows the last section.',
-            '',
-        ]
-    if report.get('stopped'):
-        lines += [
-            f'**{_who_stopped(report["stopped"])} before the end of the run** '
-            f'({report["samples"]} of {report["planned_samples"]} samples): {report["stopped"]}.',
-            '',
-        ]
-    response = report['response']
-    if response.get('kind') is not None:
-        ratio = response['period_ratio'] or response['kind']
-        chaos = '' if response['chaos_k'] is None else f', 0-1 test K {response["chaos_k"]:.2f}'
-        lines += [
-            f'Wheelset response to the {response["forcing"]} forcing at {response["wavelength_m"]:g} '
-            f'm ({response["cycles"]} cycles after the transient): {ratio}, gain '
-            f'{response["gain"]:.3f}, phase {math.degrees(response["phase_rad"]):.1f} deg, '
-            f'amplitude {response["amplitude_m"] * 1e3:.3f} mm, offset '
-            f'{response["offset_m"] * 1e3:.3f} mm{chaos}.',
-            '',
-        ]
-    for method, entry in report['estimators'].items():
-        lines += [f'## Estimator `{method}` ({entry["source"]})', '']
-        for channel in ('alignment', 'level'):
-            forcing = entry[channel].get('forcing')
-            if forcing:
-                lines += [
-                    f'{channel.capitalize()} at its forcing wavelength {forcing["wavelength_m"]:g} m: '
-                    f'amplitude ratio {forcing["amplitude_ratio"]:.3f}, phase '
-                    f'{math.degrees(forcing["phase_rad"]):.1f} deg.',
-                    '',
-                ]
-        lines += [
-            '| quantity | band | verdict | RMS error [mm] | NRMSE | correlation | gain | phase [deg] | coherence |',
-            '|---|---|---|---|---|---|---|---|---|',
-        ]
-        for quantity in ('alignment', 'gauge', 'level'):
-            for band, b in entry[quantity]['bands'].items():
-                phase = None if b['phase_rad'] is None else math.degrees(b['phase_rad'])
-                lines.append(
-                    f'| {quantity} | {band} | {b["verdict"]} | {_fmt(b["rms_error_m"], 1e3)} | '
-                    f'{_fmt(b["nrmse"])} | {_fmt(b["correlation"])} | {_fmt(b["gain"])} | '
-                    f'{_fmt(phase, 1.0, 3)} | {_fmt(b["coherence"])} |'
-                )
-        lines += [
-            '',
-            'Gauge is not observable by this method (a symmetric gauge change exerts no '
-            'first-order force on a conical wheelset); it is published as NaN.',
-            '',
-        ]
-    lines += [f'Verdict rule: {report["verdict_rule"]}.', '']
-    lines += [f'![{name}]({name})' for name in plots]
-    return '\n'.join(lines) + '\n'
 
 
 def write_report(
@@ -387,7 +315,7 @@ def write_span_report(
         }
         (folder / 'report.json').write_text(json.dumps(summary, indent=2) + '\n')
         (folder / 'report.md').write_text(
-            f'# vmv run `{scenario.name}`\n\n**{_who_stopped(stopped)} before the '
+            f'# vmv run `{scenario.name}`\n\n**{who_stopped(stopped)} before the '
             f'run could be scored** ({samples} of {scenario.run.samples} samples): {stopped}.\n'
         )
         raise

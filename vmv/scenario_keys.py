@@ -214,16 +214,27 @@ DESCRIPTIONS: dict[str, str] = {
     'the odometry scale factor [m]',
     'sensor.odometry_noise_std_m': 'standard deviation of the white reading noise of the reported '
     'distance, encoder quantisation (<= spacing/100) [m]',
+    'sensor.frame_yaw_rate': 'a gyro on the bogie frame of the instrumented axle: its yaw rate '
+    'is measured and published (bogie_1/yaw_rate; needs a vehicle with a bogie frame)',
+    'sensor.frame_yaw_rate_noise_std_rad_s': 'standard deviation of the white noise on the '
+    'measured bogie-frame yaw rate [rad/s]',
+    'sensor.axlebox_lateral_acceleration': 'an accelerometer on the axle box of the instrumented '
+    'axle: the wheelset lateral acceleration is measured and published '
+    '(wheelset_1/lateral_acceleration)',
+    'sensor.axlebox_lateral_acceleration_noise_std_m_s2': 'standard deviation of the white noise '
+    'on the measured axle-box lateral acceleration [m/s²]',
     'sensor.seed': 'seed of the sensor errors (white noise, drift and odometry streams; same '
     'seed, same errors; >= 0)',
-    'estimator.method': 'live estimator: raw | kinematic | kalman (wiener and kalman_rts are '
-    'computed offline in every report)',
+    'estimator.method': 'live estimator: raw | kinematic | kalman | unscented (wiener, '
+    'kalman_rts, kalman_full and unscented_rts are computed offline in every report)',
     'estimator.pass_wavelength_m': 'Kaiser low-pass of the raw, kinematic and wiener alignment and '
     'of the level: wavelengths >= this pass [m]',
     'estimator.stop_wavelength_m': 'Kaiser low-pass: wavelengths <= this are stopped (shorter than '
     'the pass wavelength, >= 2 sample spacings) [m]',
     'estimator.kalman_lag_m': 'kalman: fixed-lag smoothing distance behind the newest sample '
     '(0: filter only; at most 200) [m]',
+    'estimator.unscented_lag_m': 'unscented: fixed-lag smoothing distance behind the newest '
+    'sample (0: filter only; at most 200) [m]',
     'estimator.estimate_conicity': 'kalman and kalman_rts: also estimate the equivalent conicity '
     "as a state, from the vehicle's as the initial guess",
     'estimator.model_stiffness_error': "relative error of the estimators' primary suspension "
