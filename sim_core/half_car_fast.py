@@ -46,7 +46,7 @@ stays the default: ROS34PW2 gains ≈ 1.2× at 5e-7 m on this case; on a track t
 contact on the tread (0.5 mm alignment) it is ≈ 1.9× faster at the default tolerances (5 900
 against 22 800 steps over 20 s, both within 8e-8 m of the reference); at loose tolerances it
 grows a rounding-seeded instability faster (tests/vmv/test_half_car_run.py).
-``imex`` does, on this case only (:mod:`sim_core.half_car_imex`: ≈ 1100×, 4.3e-7 m; 1.3e-6 m on
+``imex`` does, on this case only (:mod:`sim_core.half_car_imex`: ≈ 1130×, 4.3e-7 m; 1.3e-6 m on
 the same track at 60 m/s and more on a random one, which keeps DOPRI5 the default). Neither of the other two reaches
 issue 17's 1000× with a 1e-6 m trajectory (bench on a quiet machine: ≈ 490-500
 simulated s per wall s for ROS34PW2 at five times the tolerances, 4.8e-7 m from the reference

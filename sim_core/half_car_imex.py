@@ -35,9 +35,10 @@ tolerances are loosened (:func:`default_atol`), rtol is :data:`DEFAULT_RTOL`, th
 :data:`MAX_STEP_S` (at 20 ms steps the error on the bench case rises to 1.0e-6 m).
 
 Measured (``bench/half_car.py --json --repeat 5 --method imex``: seed-002 case, 2 mm alignment at
-20 m, 30 m/s, DTU's RSGEO 1:40 table; 20 s, load average 5.4 on two cores): 3 315 steps (6.0 ms
-mean; DOPRI5 20 340), 23 626 right-hand sides, ≈ 5.5 µs per step, 1107 simulated s per wall s
-and 1116 per CPU s; 4.3e-7 m from the solve_ivp reference over 10 s. That holds on this case
+20 m, 30 m/s, DTU's RSGEO 1:40 table; 20 s): 3 315 steps (6.0 ms
+mean; DOPRI5 20 340), 23 626 right-hand sides, ≈ 5.3 µs per step: 1130 simulated s per wall s
+and 1130 per CPU s at load 1.3 (1107 / 1116 at load 5.4; DOPRI5 463 at load 1.5); 4.3e-7 m from
+the solve_ivp reference over 10 s. That holds on this case
 only. Over 10 s of harder cases, against a DOPRI5 run at rtol 1e-9 on the same (sampled) rails:
 the seed sinusoid at 60 m/s 1.3e-6 m, the German-low track of
 ``config/cases/german_low_30_half_car.yaml`` (seed 7) at 30 m/s 1.5e-6 m and at 60 m/s 9.1e-6 m
