@@ -2,7 +2,9 @@
 
 ``method='dormand_prince'`` (the default) is this module's kernel; ``method='rosenbrock_w'``
 runs the linearly implicit ROS34PW2 of :mod:`sim_core.bogie.half_car_loops` instead, whose step is
-not held by the stiff contact modes (measurements and the reasons for the default below).
+not held by the stiff contact modes, and ``method='imex'`` the additive Runge–Kutta
+ARK4(3)6L[2]SA of :mod:`sim_core.bogie.half_car_imex`, whose step is held neither by those modes nor
+by the contact table's bends (measurements and the reasons for the default below and there).
 
 One module-level ``@njit(cache=True)`` function, :func:`_integrate`, holds both the adaptive
 Dormand–Prince 5(4) integrator (FSAL, error per step e = h Σ (b_j - b*_j) k_j in the RMS norm
@@ -44,7 +46,9 @@ stays the default: ROS34PW2 gains ≈ 1.2× at 5e-7 m on this case; on a track t
 contact on the tread (0.5 mm alignment) it is ≈ 1.9× faster at the default tolerances (5 900
 against 22 800 steps over 20 s, both within 8e-8 m of the reference); at loose tolerances it
 grows a rounding-seeded instability faster (tests/vmv/test_half_car_run.py).
-Neither reaches issue 17's 1000× with a 1e-6 m trajectory (bench on a quiet machine: ≈ 490-500
+``imex`` does, on this case only (:mod:`sim_core.bogie.half_car_imex`: ≈ 1130×, 4.3e-7 m; 1.3e-6 m on
+the same track at 60 m/s and more on a random one, which keeps DOPRI5 the default). Neither of the other two reaches
+issue 17's 1000× with a 1e-6 m trajectory (bench on a quiet machine: ≈ 490-500
 simulated s per wall s for ROS34PW2 at five times the tolerances, 4.8e-7 m from the reference
 over 10 s; 410-460 for DOPRI5, 5.7e-8 m), and the ROS34PW2 loop takes up to a minute to compile
 (once: numba's cache).
@@ -73,7 +77,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from sim_core.bogie import half_car_kernel, half_car_loops
+from sim_core.bogie import half_car_imex, half_car_kernel, half_car_loops
 from sim_core.bogie.half_car import (
     CREEP_LAWS,
     N_DOF,
@@ -100,7 +104,7 @@ if half_car_kernel.VERSION != _KERNEL_VERSION:
 __all__ = ['JACOBIAN_EVERY', 'METHODS', 'simulate_fast', 'warm_up']
 
 #: Integrators of :func:`simulate_fast` (the first is the default).
-METHODS = ('dormand_prince', 'rosenbrock_w')
+METHODS = ('dormand_prince', 'rosenbrock_w', 'imex')
 #: Steps between refreshes of the wheelsets' Jacobian blocks of ``rosenbrock_w`` (and after a
 #: rejected step).
 JACOBIAN_EVERY = 8
@@ -463,9 +467,9 @@ def simulate_fast(
     x0: Array,
     spacing_m: float = 0.25,
     accel_m_s2: float = 0.0,
-    rtol: float = 1e-6,
+    rtol: float | None = None,
     atol: float | Array | None = None,
-    max_step_s: float = 5e-3,
+    max_step_s: float | None = None,
     max_steps: int = 50_000_000,
     track_spacing_m: float = 0.05,
     method: str = 'dormand_prince',
@@ -479,13 +483,22 @@ def simulate_fast(
     track (random, measured, isolated defects: anything with ``sample(s)``) is sampled every
     ``track_spacing_m`` and interpolated linearly. ``method`` is one of :data:`METHODS` (see
     the module docstring); with ``rosenbrock_w`` a refresh of the Jacobian blocks counts as 16
-    ``evaluations``.
+    ``evaluations``. ``rtol``, ``atol`` and ``max_step_s`` left None take the method's defaults:
+    1e-6, :func:`~sim_core.bogie.half_car.state_atol` and 5 ms, or for ``imex``
+    :data:`~sim_core.bogie.half_car_imex.DEFAULT_RTOL`, :func:`~sim_core.bogie.half_car_imex.default_atol`
+    and :data:`~sim_core.bogie.half_car_imex.MAX_STEP_S`.
     """
     if method not in METHODS:
         raise ParameterError(f'method must be one of {METHODS}, got {method!r}')
     x, duration = validate_run(model, x0, speed_m_s, distance_m, spacing_m, accel_m_s2)
+    imex = method == 'imex'
+    if rtol is None:
+        rtol = half_car_imex.DEFAULT_RTOL if imex else 1e-6
     positive('rtol', rtol)
-    tolerance = state_atol() if atol is None else atol
+    default_atol = half_car_imex.default_atol if imex else state_atol
+    tolerance = default_atol() if atol is None else atol
+    if max_step_s is None:
+        max_step_s = half_car_imex.MAX_STEP_S if imex else 5e-3
     atol_vector = np.broadcast_to(np.asarray(tolerance, dtype=np.float64), (N_STATE,)).copy()
     if not np.all(np.isfinite(atol_vector) & (atol_vector > 0.0)):
         raise ParameterError(f'atol must be > 0 (a float or one value per state), got {atol!r}')
@@ -497,7 +510,7 @@ def simulate_fast(
     out = np.zeros((n_out, N_STATE))
     stacked = np.hstack([model.stiffness, model.damping])
     nz_row, nz_col = np.nonzero(stacked)
-    if method == 'rosenbrock_w':
+    if method != 'dormand_prince':
         bundle = (
             model.mass, np.searchsorted(nz_row, np.arange(N_DOF + 1)).astype(np.int64),
             nz_col.astype(np.int64), stacked[nz_row, nz_col].copy(), model.static_load,
@@ -505,10 +518,17 @@ def simulate_fast(
             1.0 / c.step_m, par, trk, float(speed_m_s), float(accel_m_s2), rails, rail_s0,
             1.0 / track_spacing_m,
         )  # fmt: skip
-        written, reason, t_stop, s_stop, steps, nfev = half_car_loops.integrate_rosw_run(
-            x, bundle, duration, float(spacing_m), out, float(rtol), atol_vector,
-            float(max_step_s), int(max_steps), _WHEELSET_INDEX, JACOBIAN_EVERY,
-        )  # fmt: skip
+        common = (x, bundle, duration, float(spacing_m), out, float(rtol), atol_vector,
+                  float(max_step_s), int(max_steps), _WHEELSET_INDEX)  # fmt: skip
+        if imex:
+            written, reason, t_stop, s_stop, steps, nfev = half_car_imex.integrate_imex_run(
+                *common, half_car_imex.JACOBIAN_EVERY, half_car_imex.kink_cells(c),
+                half_car_imex.CELLS_PER_STEP,
+            )  # fmt: skip
+        else:
+            written, reason, t_stop, s_stop, steps, nfev = half_car_loops.integrate_rosw_run(
+                *common, JACOBIAN_EVERY
+            )
         states = out[:written]
         loads = np.zeros((written, 2, 2, 3))
         if written:
