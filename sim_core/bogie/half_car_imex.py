@@ -68,6 +68,7 @@ from sim_core.bogie import half_car_kernel, half_car_loops
 from sim_core.bogie.half_car import HalfCarContact, state_atol
 from sim_core.integrate import ark436
 from sim_core.integrate import rosw as integrate_rosw
+from sim_core.integrate.callee_versions import check_callee_versions
 
 __all__ = [
     'CELLS_PER_STEP',
@@ -84,17 +85,15 @@ Array = NDArray[np.float64]
 
 # numba keys the cache of this file's functions on this file only: a change of a compiled callee
 # must come with its new VERSION here (the check below fails until it does).
-_CALLEE_VERSIONS = (
-    ('ark436', 1, ark436.VERSION),
-    ('half_car_kernel', 5, half_car_kernel.VERSION),
-    ('half_car_loops', 1, half_car_loops.VERSION),
-    ('integrate_rosw', 2, integrate_rosw.VERSION),
+check_callee_versions(
+    'sim_core.bogie.half_car_imex',
+    (
+        (ark436, 1),
+        (half_car_kernel, 5),
+        (half_car_loops, 1),
+        (integrate_rosw, 2),
+    ),
 )
-for _name, _expected, _actual in _CALLEE_VERSIONS:
-    if _expected != _actual:
-        raise ImportError(
-            f'sim_core.bogie.half_car_imex: set the VERSION of {_name} here to {_actual}'
-        )
 
 _FLAGS = {'nsz', 'arcp', 'contract', 'afn', 'reassoc'}  # fast-math, keeping the NaN/Inf checks
 

@@ -26,6 +26,7 @@ from numpy.typing import NDArray
 
 from sim_core.bogie import half_car_kernel
 from sim_core.integrate import rosw as integrate_rosw
+from sim_core.integrate.callee_versions import check_callee_versions
 
 __all__ = ['VERSION', 'events', 'integrate_rosw_run', 'rhs_at', 'row_loads', 'start', 'time_at']
 
@@ -36,15 +37,13 @@ Array = NDArray[np.float64]
 
 # numba keys the cache of this file's functions on this file only: a change of a compiled callee
 # must come with its new VERSION here (the check below fails until it does).
-_CALLEE_VERSIONS = (
-    ('half_car_kernel', 5, half_car_kernel.VERSION),
-    ('integrate_rosw', 2, integrate_rosw.VERSION),
+check_callee_versions(
+    'sim_core.bogie.half_car_loops',
+    (
+        (half_car_kernel, 5),
+        (integrate_rosw, 2),
+    ),
 )
-for _name, _expected, _actual in _CALLEE_VERSIONS:
-    if _expected != _actual:
-        raise ImportError(
-            f'sim_core.bogie.half_car_loops: set the VERSION of {_name} here to {_actual}'
-        )
 
 _FLAGS = {'nsz', 'arcp', 'contract', 'afn', 'reassoc'}  # fast-math, keeping the NaN/Inf checks
 
